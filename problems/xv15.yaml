@@ -91,6 +91,14 @@ section:
   # over the whole box. plies_per_wall: ASSUMPTION (one ply angle through the thickness, so the
   # ply count does not change the thin-wall stiffness; it only sets the ply thickness used in
   # stress recovery).
+  # Other layup families (rotornlp.section.thinwall.LayupRule; paper "Bending-Twist Coupled Box
+  # Beam", "Other Couplings"): cas_flap, cas_lag (one angle); ext_flap, ext_lag (two angles,
+  # balanced walls: plies_per_wall even, 4 for symmetric walls), ext_twist_bending (two),
+  # fully_coupled (four: top, bottom, leading, trailing); explicit (walls_deg, fixed lists).
+  # ply_angle_deg: one number for every design angle or a list of the family's angles;
+  # vary: none | element (one set per element) | ply (one angle per ply position). E.g.
+  #   --set section.layup.family=ext_flap --set section.layup.plies_per_wall=4
+  #   --set "section.layup.ply_angle_deg=[-5, 5]"
   layup: {family: cus, ply_angle_deg: 5.0, plies_per_wall: 1}
   # ASSUMPTION (baseline box; the paper's is in the thesis, not the paper). Outer dimensions.
   # Rule used to construct it, element by element:

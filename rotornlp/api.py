@@ -72,6 +72,7 @@ from rotornlp.problem import (
     read_document,
     set_path,
 )
+from rotornlp.report import format_angles
 
 __all__ = ["RotorProblem", "Result", "load", "load_result", "model_key", "nlp_key",
            "DESIGN_PATHS", "sweep"]
@@ -299,7 +300,7 @@ class Result:
             rows.append((f"{name}: tip elastic twist", f"{cond['tip_elastic_twist_deg']:.3f} deg"))
         design = d.get("design")
         if design:
-            rows.append(("ply angle", f"{design['ply_angle_deg']:.4f} deg"))
+            rows.append(("ply angle", f"{format_angles(design['ply_angle_deg'], 4)} deg"))
         blade = d.get("blade")
         if blade:
             rows.append(("blade mass", f"{blade['mass_kg']:.3f} kg"))

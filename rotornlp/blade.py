@@ -1,7 +1,9 @@
 """The blade: design variables -> section stiffness and mass -> beam data, totals, constraints.
 
 Design variables (paper, "Optimization Problem"), in this fixed order:
-ply_angle (1, rad), twist (N, rad, built-in twist of each element relative to 0.75R),
+ply_angle (rad: the layup rule's k design angles, k = 1 for the paper's CUS/CAS families;
+k * N with ``section.layup.vary: element``, element-major), twist (N, rad, built-in twist
+of each element relative to 0.75R),
 box_width, box_height (N each, outer, m), wall_thickness_horizontal,
 wall_thickness_vertical (N each, m), nonstructural_mass (N, kg/m at the quarter chord):
 1 + 6 N = 73 for the paper's 12 elements.
@@ -51,7 +53,7 @@ class BladeDesign:
         def arr(v):
             return np.array(ca.DM(v)).ravel().tolist()
         return {
-            "ply_angle_deg": float(np.degrees(float(ca.DM(self.ply_angle)))),
+            "ply_angle_deg": ply_angle_deg(self.ply_angle),
             "twist_deg": np.degrees(arr(self.twist)).tolist(),
             "box_width_m": arr(self.box_width),
             "box_height_m": arr(self.box_height),
@@ -61,10 +63,27 @@ class BladeDesign:
         }
 
 
+def ply_angle_deg(value):
+    """A numeric ply_angle group in degrees for result.json: a float for one design angle
+    (the historical scalar), a list for several, None for none (explicit layups)."""
+    values = np.degrees(np.array(ca.DM(value), dtype=float).ravel())
+    if values.size == 0:
+        return None
+    return float(values[0]) if values.size == 1 else values.tolist()
+
+
+def ply_angle_value(values):
+    """The BladeDesign form of a numeric ply_angle group (rad): float if one angle, else an
+    array (size 0 for explicit layups)."""
+    arr = np.array(ca.DM(values) if isinstance(values, (ca.SX, ca.MX, ca.DM)) else values,
+                   dtype=float).ravel()
+    return float(arr[0]) if arr.size == 1 else arr
+
+
 def baseline_design(problem) -> BladeDesign:
     """The initial design of the problem file (SI numpy arrays)."""
     values = {v.name: np.array(v.initial, dtype=float) for v in problem.design.variables}
-    values["ply_angle"] = float(values["ply_angle"].ravel()[0])
+    values["ply_angle"] = ply_angle_value(values["ply_angle"])
     return BladeDesign(**{k: values[k] for k in DESIGN_ORDER})
 
 
@@ -78,8 +97,13 @@ def design_from_dict(problem, data: dict) -> BladeDesign:
             raise ValueError(f"design.{key} must have {n} values")
         return value
 
+    raw = data.get("ply_angle_deg")
+    size = problem.design.variable("ply_angle").size
+    ply = np.radians(np.zeros(0) if raw is None else np.atleast_1d(np.asarray(raw, float)))
+    if ply.size != size:
+        raise ValueError(f"design.ply_angle_deg must have {size} value(s)")
     return BladeDesign(
-        ply_angle=float(np.radians(data["ply_angle_deg"])),
+        ply_angle=ply_angle_value(ply),
         twist=vec("twist_deg", np.pi / 180),
         box_width=vec("box_width_m"),
         box_height=vec("box_height_m"),
@@ -97,7 +121,7 @@ def design_with_free(problem, base: BladeDesign, free_values) -> BladeDesign:
         if not var.free:
             continue
         piece = free_values[offset: offset + var.size]
-        values[var.name] = piece[0] if var.name == "ply_angle" else piece
+        values[var.name] = piece[0] if var.name == "ply_angle" and var.size == 1 else piece
         offset += var.size
     return BladeDesign(**values)
 
@@ -128,15 +152,15 @@ class BladeModel:
     def __init__(self, problem):
         self.problem = problem
         layup = problem.layup
-        if layup.family == "explicit":
-            # the section Function takes ply angles as multiples of the one design ply angle;
-            # absolute per-wall lists need their own Function (issue 9)
-            raise ProblemError("section.layup.family",
-                               "explicit per-wall layups are not yet supported by the rotor "
-                               "analysis; use cus, cas_flap or cas_lag")
-        pattern = layup.family
+        # the layup rule: k design angles per element -> every wall's plies (thinwall.LayupRule)
+        pattern = layup.rule
         self.layup = pattern
+        self.n_angles = pattern.n_angles
+        self.vary_by_element = layup.vary == "element"
         self.plies_per_wall = layup.plies_per_wall or 1
+        if problem.section_model == "fe" and (pattern.n_angles != 1):
+            raise ProblemError("section.layup.family",
+                               "section.model: fe needs a one-angle layup family")
         self.pretwist = bool(problem.pretwist_in_section)
         if problem.section_model == "fe":
             from rotornlp.section.fe import fe_blade_section_function
@@ -171,7 +195,7 @@ class BladeModel:
         inputs = [
             row(design.box_width), row(design.box_height),
             row(design.wall_thickness_horizontal), row(design.wall_thickness_vertical),
-            row(design.ply_angle), row(design.nonstructural_mass),
+            self.angle_rows(design.ply_angle), row(design.nonstructural_mass),
             row(fixed_mu), row(p.fixed_mass_x2), row(np.zeros(n)),
             row(fixed_mu * gyr3**2), row(fixed_mu * gyr2**2), row(p.box_center_x2),
         ]
@@ -209,6 +233,39 @@ class BladeModel:
             blade_mass=p.blade_mass(mu),
             autorotational_inertia=p.autorotational_inertia(mu),
         )
+
+    def angle_rows(self, ply_angle):
+        """The section Functions' ply_angle input for all elements: n_inputs x N (element i
+        in column i). One set of k angles is repeated over the elements; with ``vary:
+        element`` the k*N vector is element-major; explicit layups (k = 0) get zeros."""
+        n = self.problem.n_elements
+        k = self.n_angles
+        rows = max(k, 1)
+        if k == 0:
+            return ca.DM.zeros(1, n)
+        if isinstance(ply_angle, (ca.SX, ca.MX)):
+            if self.vary_by_element:
+                return ca.reshape(ply_angle, k, n)
+            return ca.repmat(ca.reshape(ply_angle, k, 1), 1, n)
+        arr = np.asarray(ca.DM(ply_angle) if isinstance(ply_angle, ca.DM) else ply_angle,
+                         dtype=float).ravel()
+        if self.vary_by_element:
+            return ca.DM(arr.reshape(n, rows).T)
+        return ca.DM(np.tile(arr.reshape(rows, 1), (1, n)))
+
+    def element_angles(self, ply_angle, element: int):
+        """The ply_angle input of one element (n_inputs x 1; scalar for one angle)."""
+        k = self.n_angles
+        if k == 0:
+            return 0.0
+        if self.vary_by_element:
+            piece = ply_angle[element * k: (element + 1) * k]
+        else:
+            piece = ply_angle
+        if isinstance(piece, (ca.SX, ca.MX, ca.DM)):
+            return piece
+        arr = np.asarray(piece, dtype=float).ravel()
+        return float(arr[0]) if arr.size == 1 else ca.DM(arr)
 
     # ---- geometric constraints -------------------------------------------------------------
     def geometry_margins(self, design: BladeDesign):

@@ -58,6 +58,7 @@ from rotornlp.blade import (
     baseline_design,
     design_with_free,
     free_vector,
+    ply_angle_value,
 )
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
@@ -392,7 +393,8 @@ class SandProblem:
         return self.model.blade.tsai_wu(
             pick(design.box_width), pick(design.box_height),
             pick(design.wall_thickness_horizontal), pick(design.wall_thickness_vertical),
-            design.ply_angle, float(np.asarray(self.problem.box_center_x2)[element]), strains4)
+            self.model.blade.element_angles(design.ply_angle, element),
+            float(np.asarray(self.problem.box_center_x2)[element]), strains4)
 
     def set_linear_design_rows(self, matrix=None, lower=None, upper=None, scale=None,
                                description: str | None = None) -> None:
@@ -544,7 +546,8 @@ class SandProblem:
         values = {}
         for name in DESIGN_ORDER:
             v = design.group(name)
-            values[name] = float(v) if name == "ply_angle" else np.asarray(v, dtype=float)
+            values[name] = ply_angle_value(v) if name == "ply_angle" else np.asarray(
+                v, dtype=float)
         return BladeDesign(**values)
 
     def constraint_report(self, w, lam_g) -> dict:

@@ -46,8 +46,14 @@ from rotornlp.aero.atmosphere import MAXIMUM_ALTITUDE, MINIMUM_ALTITUDE, standar
 from rotornlp.errors import ProblemError
 from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
 from rotornlp.section.laminate import Material
+from rotornlp.section.thinwall import (
+    BALANCED_FAMILIES,
+    FAMILY_ANGLES,
+    LAYUP_VARY,
+    WALL_NAMES,
+    LayupRule,
+)
 from rotornlp.section.thinwall import LAYUP_FAMILIES as FAMILY_LAYUPS
-from rotornlp.section.thinwall import WALL_NAMES, layup_walls
 
 # ---------------------------------------------------------------------------------------------
 # units
@@ -70,8 +76,8 @@ class ListOf:
 
 
 DESIGN_GROUPS = (
-    # name, YAML bound key, size ("element" or 1), SI factor of the bound key
-    ("ply_angle", "ply_angle_deg", 1, DEGREE),
+    # name, YAML bound key, size ("element", 1, or "layup": Layup.design_size), SI factor
+    ("ply_angle", "ply_angle_deg", "layup", DEGREE),
     ("twist", "twist_deg", "element", DEGREE),
     ("box_width", "box_width_m", "element", 1.0),
     ("box_height", "box_height_m", "element", 1.0),
@@ -86,7 +92,8 @@ STUDY_PRESETS = {
     "all": DESIGN_NAMES,
 }
 STUDIES = (*STUDY_PRESETS, "custom")
-# families with one ply angle (thinwall.layup_walls: cus, cas_flap, cas_lag) + explicit lists
+# the coupling families (thinwall.LayupRule.family_rule: k = 1, 2 or 4 design angles) +
+# explicit fixed per-wall lists (k = 0)
 LAYUP_FAMILIES = (*FAMILY_LAYUPS, "explicit")
 METRICS = ("figure_of_merit", "axial_efficiency")
 TRIM_MODES = ("ct_sigma", "collective")
@@ -148,6 +155,7 @@ SCHEMA: dict = {
             "family": LEAF,
             "ply_angle_deg": LEAF,
             "plies_per_wall": LEAF,
+            "vary": LEAF,
             "walls_deg": {w: LEAF for w in WALL_NAMES},
         },
         "box": {
@@ -417,16 +425,65 @@ class LumpedMass:
 
 @dataclass(frozen=True)
 class Layup:
-    """Box layup. A family with one ply angle (rad) -- ``cus`` (all walls +theta), ``cas_flap``
-    (top +theta, bottom -theta, leading/trailing 0), ``cas_lag`` (leading +theta, trailing
-    -theta, top/bottom 0), see rotornlp.section.thinwall.layup_walls -- with ``plies_per_wall``
-    plies of equal thickness (wall thickness / plies); or ``explicit``: ``walls`` maps top,
-    bottom, leading, trailing to ply angles (rad, outer to inner), plies of equal thickness."""
+    """Box layup: a RULE (rotornlp.section.thinwall.LayupRule) from k design angles to every
+    wall's ply list, angle(wall, ply) = sum_j multiplier[wall][ply][j] theta_j, plies of equal
+    thickness (wall thickness / plies):
+
+    * ``cus`` (k = 1, all walls +theta, extension-twist), ``cas_flap`` (1: top +theta, bottom
+      -theta, vertical walls 0, flap-twist), ``cas_lag`` (1: leading +theta, trailing -theta,
+      horizontal walls 0, lag-twist);
+    * ``ext_flap`` (2: top balanced [+t1/-t1/-t1/+t1..], bottom the same with t2, vertical
+      walls 0), ``ext_lag`` (2: the same on leading/trailing, horizontal walls 0): even
+      ``plies_per_wall`` (a multiple of 4 gives symmetric balanced walls);
+    * ``ext_twist_bending`` (2: top t1, bottom t2, vertical walls 0);
+    * ``fully_coupled`` (4: top, bottom, leading, trailing each its own angle);
+    * ``explicit`` (k = 0): ``walls`` maps top, bottom, leading, trailing to fixed ply angles
+      (rad, outer to inner).
+
+    ``ply_angle``: the baseline design angle(s), rad -- a float for k = 1 with ``vary: none``
+    (the historical scalar), else a tuple: k values, or k * n_elements (``vary: element``,
+    element-major: element i's k angles at [i*k, (i+1)*k)), or k * plies (``vary: ply``, the
+    rule's own angles); None for explicit. ``vary``: none | element | ply."""
 
     family: str
-    ply_angle: float | None
+    ply_angle: float | tuple[float, ...] | None
     plies_per_wall: int | None
     walls: Mapping[str, tuple[float, ...]] | None
+    vary: str = "none"
+
+    @property
+    def rule(self) -> LayupRule:
+        """The section rule (k = rule.n_angles design angles per element)."""
+        if self.family == "explicit":
+            return LayupRule.explicit(dict(self.walls))
+        return LayupRule.family_rule(self.family, self.plies_per_wall or 1,
+                                     "ply" if self.vary == "ply" else "none")
+
+    @property
+    def n_angles(self) -> int:
+        """k: design angles per element (0 for explicit)."""
+        return self.rule.n_angles
+
+    def design_size(self, n_elements: int) -> int:
+        """Size of the ply_angle design group: k, or k * n_elements with ``vary: element``."""
+        return self.n_angles * (n_elements if self.vary == "element" else 1)
+
+    def angles(self) -> np.ndarray:
+        """The baseline design angles as an array (rad, size design_size)."""
+        if self.ply_angle is None:
+            return np.zeros(0)
+        return np.atleast_1d(np.asarray(self.ply_angle, dtype=float)).copy()
+
+    def describe(self) -> str:
+        """One line for reports, e.g. 'cus 5 deg, 1 ply/wall' or 'ext_flap [-5, 5] deg, ...'."""
+        if self.family == "explicit":
+            return "explicit per-wall layup"
+        angles = np.degrees(self.angles())
+        shown = (f"{angles[0]:g}" if angles.size == 1 else
+                 "[" + ", ".join(f"{a:g}" for a in angles[:8])
+                 + (", ..." if angles.size > 8 else "") + "]")
+        vary = "" if self.vary == "none" else f", angles vary per {self.vary}"
+        return f"{self.family} {shown} deg, {self.plies_per_wall} ply/wall{vary}"
 
 
 @dataclass(frozen=True)
@@ -688,16 +745,25 @@ class Problem:
         """Fixed mass second moment about its own centroid, int (x2 - x2_f)^2 dm (kg m)."""
         return _frozen(self.fixed_mass_per_length * self.fixed_mass_gyration_x2**2)
 
-    def wall_layup(self, ply_angle=None) -> dict:
+    def wall_layup(self, ply_angle=None, element: int = 0) -> dict:
         """Per-wall ply-angle lists (rad, outer to inner) for rotornlp.section.thinwall.Box.
 
-        One-angle families use ``ply_angle`` (float or CasADi symbol; default the baseline)
-        through thinwall.layup_walls; ``explicit`` returns its fixed lists.
+        ``ply_angle``: the k design angles of the layup rule (float for k = 1, a sequence or a
+        CasADi column otherwise; default the baseline); with ``vary: element`` the whole
+        k * n_elements vector (or None) and ``element`` picks the element. ``explicit``
+        returns its fixed lists.
         """
-        if self.layup.family == "explicit":
-            return {wall: list(angles) for wall, angles in self.layup.walls.items()}
-        angle = self.layup.ply_angle if ply_angle is None else ply_angle
-        return layup_walls(self.layup.family, angle, self.layup.plies_per_wall)
+        rule = self.layup.rule
+        if rule.n_angles == 0:
+            return rule.walls(None)
+        angle = self.layup.angles() if ply_angle is None else ply_angle
+        if self.layup.vary == "element":
+            k = rule.n_angles
+            if isinstance(angle, (ca.SX, ca.MX, ca.DM)):
+                angle = angle[element * k: (element + 1) * k]
+            else:
+                angle = np.asarray(angle, dtype=float).ravel()[element * k: (element + 1) * k]
+        return rule.walls(angle)
 
     def element_mass_per_length(self, box_mass_per_length, nonstructural_mass=None):
         """Total distributed mass per element (kg/m): box + nonstructural + fixed distributed.
@@ -1015,15 +1081,31 @@ def _make_material(data: dict, path: str) -> Material:
     return Material.from_dict(flat, path)
 
 
-def _layup(node: _Node) -> Layup:
+def _layup(node: _Node, n_elements: int) -> Layup:
+    """section.layup: family, ply_angle_deg (a number for every design angle, or a list of the
+    family's k angles; with vary: element also a list of n_elements entries, each a number
+    (k = 1) or a list of k; with vary: ply a list of k or k * plies_per_wall), plies_per_wall,
+    vary (none | element | ply); or family: explicit with walls_deg."""
     family = node.choice("family", LAYUP_FAMILIES)
     if family != "explicit":
         if node.has("walls_deg"):
             raise ProblemError(_join(node.path, "walls_deg"), "only with family: explicit")
-        angle = node.number("ply_angle_deg", ge=-90.0, le=90.0, unit="deg") * DEGREE
         plies = node.integer("plies_per_wall", required=False, default=1, ge=1, le=200)
-        return Layup(family, angle, plies, None)
-    for key in ("ply_angle_deg", "plies_per_wall"):
+        if family in BALANCED_FAMILIES and plies % 2:
+            raise ProblemError(_join(node.path, "plies_per_wall"),
+                               f"{family} has balanced [+t/-t] walls: needs an even number of "
+                               f"plies per wall (got {plies})")
+        vary = node.choice("vary", LAYUP_VARY, required=False, default="none")
+        if vary == "ply" and family in BALANCED_FAMILIES:
+            raise ProblemError(_join(node.path, "vary"),
+                               f"vary: ply would unbalance the walls of {family} (use element "
+                               "or none)")
+        k = FAMILY_ANGLES[family]
+        angles = _layup_angles(node, k, plies, vary, n_elements)
+        if vary == "none" and k == 1:
+            return Layup(family, float(angles[0]), plies, None, vary)
+        return Layup(family, tuple(float(a) for a in angles), plies, None, vary)
+    for key in ("ply_angle_deg", "plies_per_wall", "vary"):
         if node.has(key):
             raise ProblemError(_join(node.path, key), "not with family: explicit")
     walls_node = node.mapping("walls_deg")
@@ -1032,6 +1114,46 @@ def _layup(node: _Node) -> Layup:
         angles = walls_node.numbers(wall, ge=-90.0, le=90.0)
         walls[wall] = tuple(float(a) * DEGREE for a in angles)
     return Layup("explicit", None, None, walls)
+
+
+def _layup_angles(node: _Node, k: int, plies: int, vary: str, n_elements: int) -> np.ndarray:
+    """section.layup.ply_angle_deg -> the baseline design angles (rad, Layup.ply_angle order)."""
+    path = _join(node.path, "ply_angle_deg")
+    raw = node._raw("ply_angle_deg", True)
+
+    def angle(value, where):
+        v = _to_float(value, where)
+        _check_range(v, where, ge=-90.0, le=90.0, unit="deg")
+        return v * DEGREE
+
+    per_ply = plies if vary == "ply" else 1
+    if not isinstance(raw, list):
+        return np.full(k * per_ply * (n_elements if vary == "element" else 1), angle(raw, path))
+    if vary == "element" and len(raw) == n_elements and (k == 1 or isinstance(raw[0], list)):
+        out = []
+        for i, item in enumerate(raw):
+            where = _join(path, i)
+            if k == 1:
+                out.append(angle(item, where))
+                continue
+            if not isinstance(item, list) or len(item) != k:
+                raise ProblemError(where, f"expected a list of {k} angles (deg)")
+            out.extend(angle(v, _join(where, j)) for j, v in enumerate(item))
+        return np.array(out)
+    allowed = [k] if per_ply == 1 else sorted({k, k * per_ply})
+    if len(raw) not in allowed:
+        extra = f" or {n_elements} per-element entries" if vary == "element" else ""
+        counts = " or ".join(map(str, allowed))
+        raise ProblemError(path, f"expected one number or a list of {counts} "
+                                 f"angles (deg) for this layup ({k} design angle(s)"
+                                 f"{', per ply' if per_ply > 1 else ''}){extra}, got "
+                                 f"{len(raw)} values")
+    values = np.array([angle(v, _join(path, j)) for j, v in enumerate(raw)])
+    if per_ply > 1 and len(raw) == k:
+        values = np.repeat(values, per_ply)  # angle j of every ply: index j * plies + p
+    if vary == "element":
+        values = np.tile(values, n_elements)  # element-major
+    return values
 
 
 def _conditions(node: _Node, radius: float, solidity: float, mach_cap: float):
@@ -1215,7 +1337,12 @@ def _validate(doc: dict, source: str | None) -> Problem:
     if pretwist and section_model != "fe":
         raise ProblemError(_join(sec.path, "pretwist_in_section"),
                            "needs section.model: fe (the thin-walled theory has no pretwist)")
-    layup = _layup(sec.mapping("layup"))
+    layup = _layup(sec.mapping("layup"), n)
+    if section_model == "fe" and (layup.n_angles != 1 or layup.vary == "ply"):
+        raise ProblemError(_join(sec.path, "layup.family"),
+                           "section.model: fe supports one-angle layups (cus, cas_flap, "
+                           f"cas_lag; vary none or element), not {layup.family}"
+                           + (" with vary: ply" if layup.vary == "ply" else ""))
     box = sec.mapping("box")
     width = box.per_element("width_m", n, gt=0.0, unit="m")
     height = box.per_element("height_m", n, gt=0.0, unit="m")
@@ -1347,10 +1474,10 @@ def _validate(doc: dict, source: str | None) -> Problem:
     if free["ply_angle"] and layup.family == "explicit":
         raise ProblemError(
             _join(d.path, "free.ply_angle" if study == "custom" else "study"),
-            "a free ply angle needs a one-angle layup family (not explicit)",
+            "a free ply angle needs a layup family with design angles (not explicit)",
         )
     baseline = {
-        "ply_angle": np.array([layup.ply_angle if layup.ply_angle is not None else 0.0]),
+        "ply_angle": layup.angles(),
         "twist": twist,
         "box_width": width,
         "box_height": height,
@@ -1362,12 +1489,14 @@ def _validate(doc: dict, source: str | None) -> Problem:
     bounds_node = d.mapping("bounds", required=False)
     variables = []
     for group, bound_key, size_spec, factor in DESIGN_GROUPS:
-        size = n if size_spec == "element" else 1
+        size = n if size_spec == "element" else (
+            layup.design_size(n) if size_spec == "layup" else 1)
         initial = baseline[group]
         path = _join(bounds_node.path, bound_key)
         if bounds_node.has(bound_key):
             lower, upper = _bounds(bounds_node, bound_key, factor, size)
-            if group == "ply_angle" and (lower[0] < -90 * DEGREE or upper[0] > 90 * DEGREE):
+            if group == "ply_angle" and size and (np.min(lower) < -90 * DEGREE
+                                                  or np.max(upper) > 90 * DEGREE):
                 raise ProblemError(path, "ply angle bounds must lie within [-90, 90] deg")
             if group in positive and np.min(lower) <= 0.0:
                 raise ProblemError(path, "lower bound must be > 0")

@@ -16,6 +16,16 @@ PAPER_BASELINE = {"figure_of_merit": 0.7419, "eta": 0.8213,
                   "tip_elastic_twist_deg": {"hover": 2.8, "cruise": 2.2}}
 
 
+def format_angles(value, digits: int = 3) -> str:
+    """A result's ply_angle_deg for a table: '—' (none), '5.000' (one angle) or
+    '[-5.000, 5.000]' (a layup with several design angles)."""
+    if value is None:
+        return "—"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(f"{v:.{digits}f}" for v in value) + "]"
+    return f"{value:.{digits}f}"
+
+
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)
@@ -156,7 +166,7 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
                   "", "| NLP solve | accepted | ply (deg) | largest real part (1/s) | "
                   "objective | trust radius | note |", "|---|---|---|---|---|---|---|"]
         for h in block["history"]:
-            ply = "—" if h.get("ply_angle_deg") is None else f"{h['ply_angle_deg']:.3f}"
+            ply = format_angles(h.get("ply_angle_deg"))
             real = "—" if h.get("max_real_part") is None else f"{h['max_real_part']:+.5f}"
             obj = "—" if h.get("objective") is None else f"{h['objective']:.6f}"
             radius = "—" if h.get("trust_radius") is None else f"{h['trust_radius']:g}"

@@ -109,8 +109,8 @@ def baseline_sections(problem: Problem) -> list[dict]:
     stiffness [extension, twist, flap, lag] about the reference point, beta_14, and the
     section mass properties (box + nonstructural + fixed mass)."""
     out = []
-    walls = problem.wall_layup()
     for i in range(problem.n_elements):
+        walls = problem.wall_layup(element=i)
         box = Box.from_layup(
             float(problem.box_width[i]),
             float(problem.box_height[i]),
@@ -157,10 +157,7 @@ def check_report(problem: Problem) -> str:
     if layup.family == "explicit":
         layup_text = "explicit per-wall layup"
     else:
-        layup_text = (
-            f"{layup.family} {math.degrees(layup.ply_angle):g} deg, "
-            f"{layup.plies_per_wall} ply/wall"
-        )
+        layup_text = layup.describe()
     add(
         f"rotor: {problem.blades} blades, R = {radius:g} m, sigma = {problem.solidity:.4f}, "
         f"precone {math.degrees(problem.precone):g} deg; {n} elements from r/R "

@@ -36,6 +36,7 @@ from rotornlp.section.thinwall import (
     LAYUP_FAMILIES,
     WALL_NAMES,
     Box,
+    LayupRule,
     Wall,
     box_stiffness,
     enclosed_area,
@@ -48,6 +49,7 @@ from rotornlp.section.thinwall import (
 __all__ = [
     "Material", "laminate_abd", "reduced_stiffness", "transformed_stiffness",
     "Box", "Wall", "WALL_NAMES", "LAYUP_FAMILIES", "box_stiffness", "layup_walls",
+    "LayupRule", "layup_rule",
     "extension_twist_parameter", "tension_center", "shift_reference", "enclosed_area",
     "FixedMass", "box_mass", "section_mass", "mass_matrix",
     "tsai_wu_index", "box_tsai_wu", "box_tsai_wu_labels", "box_ply_stresses",
@@ -62,7 +64,7 @@ BLADE_SECTION_INPUTS = (
     "height",                  # outer flapwise box size, m
     "t_horizontal",            # top and bottom wall thickness, m
     "t_vertical",              # leading and trailing wall thickness, m
-    "ply_angle",               # ply angle theta of the layup family/pattern, rad
+    "ply_angle",               # design angle(s) theta of the layup rule, rad (k x 1)
     "nonstructural_mass",      # point mass per length at the reference point, kg/m
     "fixed_mass_per_length",   # rest-of-blade distributed mass, kg/m
     "fixed_x2",                # its centroid, chordwise from the reference point, m
@@ -82,19 +84,28 @@ BLADE_SECTION_OUTPUTS = (
 )
 
 
+def layup_rule(layup, plies_per_wall: int = 1):
+    """The thinwall.LayupRule of ``layup``: a rule (returned as is), a family name
+    (LayupRule.family_rule with ``plies_per_wall``) or a one-angle multiplier pattern."""
+    if isinstance(layup, LayupRule):
+        return layup
+    if isinstance(layup, str):
+        return LayupRule.family_rule(layup, plies_per_wall)
+    if not isinstance(layup, dict) or set(layup) != set(WALL_NAMES):
+        raise ValueError(f"layup must be a LayupRule, a family name {LAYUP_FAMILIES} or a dict "
+                         f"with walls {WALL_NAMES} -> lists of multipliers of ply_angle")
+    return LayupRule.pattern(layup)
+
+
 def blade_layup(layup, ply_angle, plies_per_wall: int = 1) -> dict:
-    """Per-wall ply angles from a family name (``layup_walls``) or a per-wall pattern.
+    """Per-wall ply angles from a family name (``layup_walls``), a thinwall.LayupRule (then
+    ``ply_angle`` is its k design angles) or a per-wall pattern.
 
     A pattern maps every wall to a list of MULTIPLIERS of ``ply_angle``, one per ply (outer to
     inner), e.g. cas_flap with two plies: {'top': [1, 1], 'bottom': [-1, -1], 'leading': [0, 0],
     'trailing': [0, 0]}; {'top': [1, -1], ...} gives a [theta, -theta] wall.
     """
-    if isinstance(layup, str):
-        return layup_walls(layup, ply_angle, plies_per_wall)
-    if not isinstance(layup, dict) or set(layup) != set(WALL_NAMES):
-        raise ValueError(f"layup must be a family name {LAYUP_FAMILIES} or a dict with walls "
-                         f"{WALL_NAMES} -> lists of multipliers of ply_angle")
-    return {name: [float(m) * ply_angle for m in layup[name]] for name in WALL_NAMES}
+    return layup_rule(layup, plies_per_wall).walls(ply_angle)
 
 
 def blade_box(width, height, t_horizontal, t_vertical, ply_angle, box_x2c=0.0, layup="cus",
@@ -103,6 +114,11 @@ def blade_box(width, height, t_horizontal, t_vertical, ply_angle, box_x2c=0.0, l
     walls = blade_layup(layup, ply_angle, plies_per_wall)
     return Box.from_layup(width, height, t_horizontal, t_vertical, walls,
                           center=(box_x2c, 0.0))
+
+
+def _angle_symbol(rule) -> ca.SX:
+    """The ply_angle input: a scalar for one-angle rules, a column of max(k, 1) otherwise."""
+    return ca.SX.sym("ply_angle", rule.n_inputs)
 
 
 def blade_section_function(material: Material, layup="cus", plies_per_wall: int = 1,
@@ -119,13 +135,17 @@ def blade_section_function(material: Material, layup="cus", plies_per_wall: int 
     flap, lag] about the reference point; thinwall.box_stiffness), mass_per_length (kg/m),
     x2m, x3m (m), i22, i33, i23, i11 (kg m), mass_matrix (6x6; mass.mass_matrix).
 
-    ``layup`` is a family ('cus', 'cas_flap', 'cas_lag') or a per-wall multiplier pattern
-    (blade_layup). Use ``f.map(12)`` to evaluate 12 elements in one call (inputs become 1x12
-    rows; the stiffness output becomes 4x48, element k in columns 4k..4k+3).
+    ``layup`` is a family (thinwall.LAYUP_FAMILIES), a thinwall.LayupRule or a per-wall
+    multiplier pattern (blade_layup). The ``ply_angle`` input is the rule's k design angles
+    (k x 1; a scalar for the one-angle families; an unused scalar for k = 0, explicit lists).
+    Use ``f.map(12)`` to evaluate 12 elements in one call (inputs become 1x12 rows, ply_angle
+    k x 12; the stiffness output becomes 4x48, element k in columns 4k..4k+3).
     """
+    rule = layup_rule(layup, plies_per_wall)
     sym = {key: ca.SX.sym(key) for key in BLADE_SECTION_INPUTS}
+    sym["ply_angle"] = _angle_symbol(rule)
     box = blade_box(sym["width"], sym["height"], sym["t_horizontal"], sym["t_vertical"],
-                    sym["ply_angle"], sym["box_x2c"], layup, plies_per_wall)
+                    sym["ply_angle"], sym["box_x2c"], rule)
     stiffness = box_stiffness(material, box, wall_bending=wall_bending)
     fixed = FixedMass(sym["fixed_mass_per_length"], sym["fixed_x2"], sym["fixed_x3"],
                       sym["fixed_i22"], sym["fixed_i33"])
@@ -144,12 +164,15 @@ def blade_tsai_wu_function(material: Material, layup="cus", plies_per_wall: int 
     """CasADi Function (width, height, t_horizontal, t_vertical, ply_angle, box_x2c,
     beam_strains[4x1]) -> tsai_wu (column, ordered as box_tsai_wu_labels), SX.
 
-    beam_strains = [gamma11, kappa1, kappa2, kappa3] (strength.box_tsai_wu)."""
+    beam_strains = [gamma11, kappa1, kappa2, kappa3] (strength.box_tsai_wu); ply_angle: the
+    layup rule's design angles (k x 1, as in blade_section_function)."""
     keys = ("width", "height", "t_horizontal", "t_vertical", "ply_angle", "box_x2c")
+    rule = layup_rule(layup, plies_per_wall)
     sym = {key: ca.SX.sym(key) for key in keys}
+    sym["ply_angle"] = _angle_symbol(rule)
     strains = ca.SX.sym("beam_strains", 4)
     box = blade_box(sym["width"], sym["height"], sym["t_horizontal"], sym["t_vertical"],
-                    sym["ply_angle"], sym["box_x2c"], layup, plies_per_wall)
+                    sym["ply_angle"], sym["box_x2c"], rule)
     index = box_tsai_wu(material, box, strains, points_per_wall, wall_bending)
     return ca.Function(name, [sym[k] for k in keys] + [strains], [index],
                        list(keys) + ["beam_strains"], ["tsai_wu"])

@@ -97,7 +97,12 @@ __all__ = [
     "Box",
     "box_stiffness",
     "layup_walls",
+    "LayupRule",
     "LAYUP_FAMILIES",
+    "FAMILY_ANGLES",
+    "FAMILY_ANGLE_NAMES",
+    "BALANCED_FAMILIES",
+    "LAYUP_VARY",
     "extension_twist_parameter",
     "tension_center",
     "shift_reference",
@@ -107,7 +112,8 @@ __all__ = [
 #: walls in contour order (clockwise seen from the tip)
 WALL_NAMES = ("top", "leading", "bottom", "trailing")
 
-LAYUP_FAMILIES = ("cus", "cas_flap", "cas_lag")
+LAYUP_FAMILIES = ("cus", "cas_flap", "cas_lag", "ext_flap", "ext_lag", "ext_twist_bending",
+                  "fully_coupled")
 
 
 @dataclass
@@ -238,29 +244,197 @@ def _wall_from_dict(d, path: str) -> Wall:
     return Wall(ply_thickness * len(plies), plies)
 
 
+#: number of design angles of each layup family (LayupRule.family)
+FAMILY_ANGLES = {"cus": 1, "cas_flap": 1, "cas_lag": 1, "ext_flap": 2, "ext_lag": 2,
+                 "ext_twist_bending": 2, "fully_coupled": 4}
+#: names of the design angles of each family, in the order of the angle vector
+FAMILY_ANGLE_NAMES = {
+    "cus": ("theta",), "cas_flap": ("theta",), "cas_lag": ("theta",),
+    "ext_flap": ("theta_top", "theta_bottom"), "ext_lag": ("theta_leading", "theta_trailing"),
+    "ext_twist_bending": ("theta_top", "theta_bottom"),
+    "fully_coupled": ("theta_top", "theta_bottom", "theta_leading", "theta_trailing"),
+}
+#: families whose walls are balanced angle-ply walls [+t/-t/+t/-t ...] (even ply count)
+BALANCED_FAMILIES = ("ext_flap", "ext_lag")
+#: how the design angles may vary: one set for the blade, per element, per ply position
+LAYUP_VARY = ("none", "element", "ply")
+
+
+@dataclass(frozen=True)
+class LayupRule:
+    """A documented rule from k design angles theta (rad) to every wall's ply list::
+
+        angle(wall, ply) = offset[wall][ply] + sum_j multiplier[wall][ply][j] * theta_j
+
+    (plies outer to inner, rad). ``family`` names the rule; ``n_angles`` = k (0 for fixed
+    explicit lists, whose angles are all offsets); ``angle_names`` label theta_j.
+    Build one with ``LayupRule.family_rule`` or ``LayupRule.explicit``; ``walls(theta)``
+    gives the dict wall -> ply list that ``Box.from_layup`` takes (floats or CasADi).
+    """
+
+    family: str
+    n_angles: int
+    multipliers: dict  # wall -> tuple (per ply) of tuples (k multipliers)
+    offsets: dict  # wall -> tuple (per ply) of floats, rad
+    angle_names: tuple = ()
+
+    @classmethod
+    def family_rule(cls, family: str, plies_per_wall: int = 1, vary: str = "none"
+                    ) -> LayupRule:
+        """The rule of a coupling family with ``plies_per_wall`` plies of equal thickness in
+        every wall (theta_j as in FAMILY_ANGLE_NAMES; "balanced 0" walls are 0-deg plies):
+
+        * ``cus`` (k = 1): every ply of every wall +theta: extension-twist (CUS, paper Fig. 6).
+        * ``cas_flap`` (1): top +theta, bottom -theta, leading/trailing 0: flap-twist (CAS,
+          paper Fig. 12).
+        * ``cas_lag`` (1): leading +theta, trailing -theta, top/bottom 0: lag-twist.
+        * ``ext_flap`` (2): top balanced [+t1/-t1/-t1/+t1...], bottom the same with t2,
+          vertical walls 0: extension-flap (different balanced layups in the horizontal
+          walls; |t1| > |t2| makes the top axially softer, the tension centre moves down).
+        * ``ext_lag`` (2): leading [+t1/-t1/...], trailing [+t2/-t2/...], horizontal walls 0:
+          extension-lag.
+        * ``ext_twist_bending`` (2): top every ply t1, bottom every ply t2, vertical walls 0:
+          extension-twist + flap-twist + extension-flap (t1 = t2 is the CUS of the horizontal
+          walls, t1 = -t2 the CAS flap family).
+        * ``fully_coupled`` (4): top t1, bottom t2, leading t3, trailing t4, every ply alike:
+          no symmetry about either mid-plane in general; t1 = t2 = t3 = t4 is CUS.
+
+        Balanced walls (even ``plies_per_wall`` required): A16 = A26 = 0 exactly, so the
+        membrane (BAB) theory sees no extension-shear coupling in them. With plies_per_wall
+        divisible by 4 they are symmetric, [(+t/-t)_(n/4)]_s, e.g. [+t/-t/-t/+t]: B = 0 and
+        only the small D16/D26 of the wall plate remain (XV-15-like box, 4 plies, t1 = 30,
+        t2 = 10 deg: flap-twist 3e-5 of sqrt(S22 S33)); otherwise antisymmetric [+t/-t]_(n/2),
+        whose B16 adds an extension-twist of -2.3e-2 (2 plies) of sqrt(S11 S22). Use 4 (8...)
+        plies for clean extension-bending families.
+
+        ``vary``: ``none``/``element`` keep the k angles (``element``: the caller gives a set
+        per blade element); ``ply``: every angle becomes one angle per ply position p (angle
+        index j * plies_per_wall + p), e.g. ``cus`` with 4 plies -> 4 angles, ply p of every
+        wall at theta_p. Not for balanced families (it would unbalance their walls).
+        """
+        if family not in FAMILY_ANGLES:
+            raise ValueError(f"unknown layup family {family!r} "
+                             f"(known: {', '.join(LAYUP_FAMILIES)})")
+        n = int(plies_per_wall)
+        if n < 1:
+            raise ValueError("plies_per_wall must be >= 1")
+        if vary not in LAYUP_VARY:
+            raise ValueError(f"vary must be one of {LAYUP_VARY}, got {vary!r}")
+        if family in BALANCED_FAMILIES and n % 2:
+            raise ValueError(f"{family} has balanced [+t/-t] walls: plies_per_wall must be "
+                             f"even, got {n}")
+        if family in BALANCED_FAMILIES and vary == "ply":
+            raise ValueError(f"vary: ply would unbalance the walls of {family}")
+        k = FAMILY_ANGLES[family]
+        # per wall: (angle index or None, sign pattern over the plies)
+        # balanced wall: symmetric [(+t/-t)_(n/4)]_s when n % 4 == 0, else [+t/-t]_(n/2)
+        half = tuple(1 if p % 2 == 0 else -1 for p in range(n // 2))
+        alternating = (half + half[::-1] if n % 4 == 0
+                       else tuple(1 if p % 2 == 0 else -1 for p in range(n)))
+        uniform = (1,) * n
+        spec = {
+            "cus": {w: (0, uniform) for w in WALL_NAMES},
+            "cas_flap": {"top": (0, uniform), "bottom": (0, (-1,) * n),
+                         "leading": (None, uniform), "trailing": (None, uniform)},
+            "cas_lag": {"leading": (0, uniform), "trailing": (0, (-1,) * n),
+                        "top": (None, uniform), "bottom": (None, uniform)},
+            "ext_flap": {"top": (0, alternating), "bottom": (1, alternating),
+                         "leading": (None, uniform), "trailing": (None, uniform)},
+            "ext_lag": {"leading": (0, alternating), "trailing": (1, alternating),
+                        "top": (None, uniform), "bottom": (None, uniform)},
+            "ext_twist_bending": {"top": (0, uniform), "bottom": (1, uniform),
+                                  "leading": (None, uniform), "trailing": (None, uniform)},
+            "fully_coupled": {"top": (0, uniform), "bottom": (1, uniform),
+                              "leading": (2, uniform), "trailing": (3, uniform)},
+        }[family]
+        names = FAMILY_ANGLE_NAMES[family]
+        k_total = k * n if vary == "ply" else k
+        if vary == "ply":
+            names = tuple(f"{name}_ply{p}" for name in names for p in range(n))
+        multipliers = {}
+        for wall in WALL_NAMES:
+            index, signs = spec[wall]
+            rows = []
+            for p in range(n):
+                row = [0] * k_total
+                if index is not None:
+                    row[index * n + p if vary == "ply" else index] = signs[p]
+                rows.append(tuple(row))
+            multipliers[wall] = tuple(rows)
+        offsets = {wall: (0.0,) * n for wall in WALL_NAMES}
+        return cls(family, k_total, multipliers, offsets, names)
+
+    @classmethod
+    def explicit(cls, walls: dict) -> LayupRule:
+        """Fixed per-wall lists (rad, outer to inner), no design angle (k = 0)."""
+        if set(walls) != set(WALL_NAMES):
+            raise ValueError(f"walls must be exactly {WALL_NAMES}")
+        offsets = {w: tuple(float(a) for a in walls[w]) for w in WALL_NAMES}
+        multipliers = {w: tuple(() for _ in offsets[w]) for w in WALL_NAMES}
+        return cls("explicit", 0, multipliers, offsets, ())
+
+    @classmethod
+    def pattern(cls, pattern: dict) -> LayupRule:
+        """One angle, per-wall per-ply MULTIPLIERS (section.blade_layup's pattern dict)."""
+        if set(pattern) != set(WALL_NAMES):
+            raise ValueError(f"a multiplier pattern needs exactly the walls {WALL_NAMES}")
+        multipliers = {w: tuple((float(m),) for m in pattern[w]) for w in WALL_NAMES}
+        offsets = {w: (0.0,) * len(pattern[w]) for w in WALL_NAMES}
+        return cls("pattern", 1, multipliers, offsets, ("theta",))
+
+    @property
+    def n_inputs(self) -> int:
+        """Length of the angle input of the section Functions: max(k, 1) (a dummy for k=0)."""
+        return max(self.n_angles, 1)
+
+    def walls(self, angles) -> dict:
+        """wall -> list of ply angles (rad) for the design angles ``angles`` (length k: a
+        sequence, numpy array or CasADi column; a scalar for k = 1; ignored for k = 0)."""
+        k = self.n_angles
+        if k == 0:
+            theta = []
+        elif isinstance(angles, (ca.SX, ca.MX, ca.DM)):
+            if angles.numel() < k:
+                raise ValueError(f"layup {self.family} needs {k} angle(s), got "
+                                 f"{angles.numel()}")
+            theta = [angles[j] for j in range(k)]
+        elif isinstance(angles, (list, tuple)):
+            if len(angles) != k:
+                raise ValueError(f"layup {self.family} needs {k} angle(s), got {len(angles)}")
+            theta = list(angles)
+        else:
+            arr = np.atleast_1d(np.asarray(angles, dtype=float)).ravel()
+            if arr.size != k:
+                raise ValueError(f"layup {self.family} needs {k} angle(s), got {arr.size}")
+            theta = [float(a) for a in arr]
+        out = {}
+        for wall in WALL_NAMES:
+            plies = []
+            for offset, row in zip(self.offsets[wall], self.multipliers[wall], strict=True):
+                value = offset
+                for m, t in zip(row, theta, strict=True):
+                    if m:
+                        term = t if m == 1 else (-t if m == -1 else m * t)
+                        value = term if (isinstance(value, float) and value == 0.0) \
+                            else value + term
+                plies.append(value)
+            out[wall] = plies
+        return out
+
+
 def layup_walls(family: str, ply_angle, plies_per_wall: int = 1) -> dict:
-    """Per-wall ply-angle lists (rad) of a coupling family, every ply of a wall alike:
+    """Per-wall ply-angle lists (rad) of a coupling family (LayupRule.family_rule), e.g.
 
     * ``cus``      all walls +theta (extension-twist coupling);
     * ``cas_flap`` top +theta, bottom -theta, leading/trailing 0 (flap-twist coupling);
-    * ``cas_lag``  leading +theta, trailing -theta, top/bottom 0 (lag-twist coupling).
+    * ``cas_lag``  leading +theta, trailing -theta, top/bottom 0 (lag-twist coupling);
+    * two- and four-angle families (ext_flap, ext_lag, ext_twist_bending, fully_coupled)
+      take a sequence of angles.
 
     The 0-deg walls stand for the balanced layups of the paper ("assumed to be made of zero-deg
     ply angle for the sake of simplicity"). Any other layup: give Box the lists directly.
     """
-    n = int(plies_per_wall)
-    if n < 1:
-        raise ValueError("plies_per_wall must be >= 1")
-    theta = ply_angle
-    if family == "cus":
-        signs = {"top": 1, "bottom": 1, "leading": 1, "trailing": 1}
-    elif family == "cas_flap":
-        signs = {"top": 1, "bottom": -1, "leading": 0, "trailing": 0}
-    elif family == "cas_lag":
-        signs = {"top": 0, "bottom": 0, "leading": 1, "trailing": -1}
-    else:
-        raise ValueError(f"unknown layup family {family!r} (known: {', '.join(LAYUP_FAMILIES)})")
-    return {name: [sign * theta if sign else 0.0] * n for name, sign in signs.items()}
+    return LayupRule.family_rule(family, plies_per_wall).walls(ply_angle)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -72,7 +72,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornlp.analysis import solve_analysis
-from rotornlp.blade import baseline_design, design_with_free, free_vector
+from rotornlp.blade import baseline_design, design_with_free, free_vector, ply_angle_deg
 from rotornlp.stability import stability_check
 from rotornlp.stability.linearize import EigenvalueGradient, collective_bilinear
 from rotornlp.stability.multiblade import cyclic_bilinear
@@ -369,7 +369,7 @@ class StabilityConstraint:
                 "objective": res.objective, "ipopt": res.return_status,
                 "ipopt_iterations": res.iterations,
                 "free_design": free_vector(self.problem, res.design).tolist(),
-                "ply_angle_deg": float(np.degrees(float(res.design.ply_angle))),
+                "ply_angle_deg": ply_angle_deg(res.design.ply_angle),
                 "max_real_part": iterate.max_real_part,
                 "max_real_part_by_system": {f"{k[0]}/{k[1]}": max(m["real"] for m in ms)
                                             for k, (_, ms) in iterate.systems.items()},
