@@ -33,14 +33,23 @@ design (its free groups; the fixed ones are the problem's) with the condition st
 by Newton from the result's states. ``analyze(warm_start=result)`` starts Newton from the
 result's condition states.
 
-Results. ``Result.data`` has the fields of the command line's result.json (an analysis is
-built by rotornlp.run.analysis_dict itself; an optimization has every field of
-rotornlp.run.run_optimization's, plus ``start`` and a fuller ``timing`` with the builds this
-solve needed, ``timing["rebuilt"]``), readable as attributes (``result.status``,
-``result.objective``, ``result.conditions``, ``result.kkt``, ...); ``history`` is the
-convergence history (Ipopt iterations, or Newton residuals per condition); ``save(dir)``
-writes result.json, report.md and the plots exactly as the command line. In Jupyter a Result
-and a RotorProblem display as tables (``_repr_html_``, ``_repr_markdown_``).
+Results. ``Result.data`` has the fields of result.json: the command line
+(``python -m rotornlp.solve``, rotornlp.run) is built on this API and writes
+``Result.save``'s files. An analysis is ``analysis_data``; an optimization has the status,
+objective, KKT certificate, design, constraints, states, conditions, blade, baseline and
+improvement, ``start`` (how it was started), ``timing`` (with the builds this solve needed,
+``timing["rebuilt"]``) and ``stability`` ("not checked" unless ``optimize(stability=True)``,
+the command line's default: then the post-check's block, and status "unstable" for an
+unstable optimum), readable as attributes (``result.status``, ``result.objective``,
+``result.conditions``, ``result.kkt``, ...); ``history`` is the convergence history (Ipopt
+iterations, or Newton residuals per condition); ``save(dir)`` writes result.json, report.md
+and the plots exactly as the command line. In Jupyter a Result and a RotorProblem display as
+tables (``_repr_html_``, ``_repr_markdown_``).
+
+Strategies and stability. ``optimize(strategy="nested-fd" | "nested-exact",
+time_limit=...)`` runs rotornlp.nested on the same SAND NLP; ``optimize(stability=True,
+enforce_stability=True)`` re-solves an unstable SAND optimum with linearized eigenvalue
+constraints (rotornlp.stability.constraint); ``check_report()`` is the ``--check`` text.
 """
 
 from __future__ import annotations
@@ -50,6 +59,7 @@ import dataclasses
 import html
 import json
 import math
+import sys
 import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -74,8 +84,8 @@ from rotornlp.problem import (
 )
 from rotornlp.report import format_angles
 
-__all__ = ["RotorProblem", "Result", "load", "load_result", "model_key", "nlp_key",
-           "DESIGN_PATHS", "sweep"]
+__all__ = ["RotorProblem", "Result", "load", "load_result", "analysis_data", "model_key",
+           "nlp_key", "DESIGN_PATHS", "STRATEGIES", "sweep"]
 
 #: Document path of the baseline value of each design group (what ``fix(value=...)`` sets).
 DESIGN_PATHS = {
@@ -221,14 +231,16 @@ class Result:
     # ---- basic facts ---------------------------------------------------------------------
     @property
     def success(self) -> bool:
-        """Converged analysis or optimal optimization."""
+        """Converged analysis or optimal optimization (the command line's exit status 0;
+        an aeroelastically "unstable" optimum is not a success)."""
         return self.data.get("status") in ("converged", "optimal")
 
     @property
     def iterations(self):
-        """Ipopt iterations (optimization) or Newton iterations per condition (analysis)."""
+        """Ipopt (SAND) or SLSQP (nested) iterations of an optimization, or Newton
+        iterations per condition of an analysis."""
         if self.data.get("mode") == "optimization":
-            return self.data.get("ipopt", {}).get("iterations")
+            return (self.data.get("ipopt") or self.data.get("slsqp") or {}).get("iterations")
         return self.data.get("newton_iterations")
 
     @property
@@ -252,7 +264,11 @@ class Result:
         """condition -> converged unknowns z (SI numpy arrays)."""
         if self._states is not None:
             return self._states
-        return {n: np.asarray(z, dtype=float) for n, z in (self.data.get("states") or {}).items()}
+        stored = self.data.get("states")
+        if not isinstance(stored, Mapping):
+            return {}
+        return {n: np.asarray([np.nan if v is None else v for v in z], dtype=float)
+                for n, z in stored.items() if isinstance(z, list)}
 
     # ---- files -----------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -267,13 +283,15 @@ class Result:
 
         out = Path(out_dir)
         path = write_result(out, self.data)
-        if self.success:
+        if self.mode == "analysis":
             write_report(out, self.data)
-            base = (self._baseline or {}).get("conditions") if self.mode == "optimization" \
-                else None
-            write_plots(out, self.data, baseline=base)
-        elif self.mode == "analysis":
+            if self.success:
+                write_plots(out, self.data)
+        elif self.data.get("design"):
+            # an optimum (optimal, or optimal but aeroelastically unstable): report and plots;
+            # a failed solve or a time limit writes result.json only
             write_report(out, self.data)
+            write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
         return path
 
     # ---- display ---------------------------------------------------------------------------
@@ -283,6 +301,8 @@ class Result:
         rows = [("status", str(d.get("status"))), ("mode", str(d.get("mode")))]
         if d.get("objective") is not None:
             label = ("objective K1 F_M + K2 eta" if self.success else
+                     "objective K1 F_M + K2 eta (unstable optimum)"
+                     if d.get("status") == "unstable" else
                      "objective at the last iterate (not a result)")
             rows.append((label, f"{d['objective']:.6f}"))
         base = d.get("baseline")
@@ -307,7 +327,7 @@ class Result:
             rows.append(("autorotational inertia",
                          f"{blade['autorotational_inertia_kg_m2']:.3f} kg m^2"))
         active = [n for n, c in (d.get("constraints") or {}).items() if c.get("active")]
-        if d.get("mode") == "optimization" and self.success:
+        if d.get("mode") == "optimization" and d.get("design"):
             rows.append(("active constraints", ", ".join(active) or "none"))
         kkt = d.get("kkt")
         if kkt:
@@ -316,6 +336,15 @@ class Result:
                          " / ".join("n/a" if s.get(k) is None else f"{s[k]:.2e}" for k in
                                     ("stationarity", "primal_infeasibility",
                                      "complementarity"))))
+        stability = d.get("stability")
+        if isinstance(stability, Mapping):
+            worst = max((e["max_real_part"] for e in stability.values()
+                         if isinstance(e, Mapping) and "max_real_part" in e), default=None)
+            rows.append(("aeroelastic stability",
+                         ("stable" if stability.get("stable") else "UNSTABLE") +
+                         ("" if worst is None else f" (largest real part {worst:+.5f} 1/s)")))
+        elif stability is not None:
+            rows.append(("aeroelastic stability", str(stability)))
         if self.iterations is not None:
             rows.append(("iterations", str(self.iterations)))
         timing = d.get("timing") or {}
@@ -461,11 +490,61 @@ class Result:
 
 def load_result(path) -> Result:
     """A result.json written by the command line or ``Result.save`` (a warm start for its
-    design and condition states)."""
-    data = json.loads(Path(path).read_text())
-    if not isinstance(data, dict) or "mode" not in data:
-        raise ProblemError(str(path), "not a rotornlp result.json")
+    design and condition states). Bad files raise ``ProblemError("result", message)``: the
+    file cannot be read, is not JSON, or is not a result (a mapping with a 'mode' or a
+    'design' block); the message names the file."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise ProblemError("result", f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ProblemError("result", f"{path} is not JSON (not UTF-8 text)") from None
+    except json.JSONDecodeError as exc:
+        raise ProblemError("result", f"{path} is not JSON ({exc.msg})") from None
+    if not isinstance(data, dict) or not ("mode" in data or "design" in data):
+        raise ProblemError("result", f"{path} has no 'design' block")
     return Result(data)
+
+
+def analysis_data(problem, analysis: AnalysisResult) -> dict:
+    """The result.json dictionary of an analysis (rotornlp.analysis.AnalysisResult) of
+    ``problem`` (a rotornlp.problem.Problem); a failed one has a 'message'."""
+    conditions = {name: sol.outputs for name, sol in analysis.conditions.items()}
+    data = {
+        "status": "converged" if analysis.converged else "failed",
+        "mode": "analysis",
+        "problem": problem.name,
+        "objective": analysis.objective,
+        "conditions": conditions,
+        "residual_norm": max(s.residual_norm for s in analysis.conditions.values()),
+        "residual_norm_unscaled": max(s.residual_norm_unscaled
+                                      for s in analysis.conditions.values()),
+        "newton_iterations": {n: s.iterations for n, s in analysis.conditions.items()},
+        "design": analysis.design.as_dict(),
+        "states": {n: s.z.tolist() for n, s in analysis.conditions.items() if s.converged},
+        "blade": analysis.blade,
+        "timing": analysis.timing,
+    }
+    if not analysis.converged:
+        data["message"] = "; ".join(f"{n}: {s.message}" for n, s in
+                                    analysis.conditions.items() if not s.converged)
+    return data
+
+
+def _printer(progress):
+    """progress False/None: None; True: print to stdout; a text stream: print there."""
+    if not progress:
+        return None
+    stream = None if progress is True else progress
+
+    def say(text: str) -> None:
+        print(text, file=stream or sys.stdout, flush=stream is not None)
+
+    return say
+
+
+#: optimization strategies of RotorProblem.optimize (rotornlp.nested for the nested ones)
+STRATEGIES = ("sand", "nested-fd", "nested-exact")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -483,6 +562,24 @@ class RotorProblem:
         self._baseline_cache: dict = {}
         self._counts = {"model": 0, "nlp": 0, "solver_before": 0}
         self.set_document(document)
+
+    @classmethod
+    def from_problem(cls, problem) -> RotorProblem:
+        """A RotorProblem around an already validated rotornlp.problem.Problem (e.g. from
+        ``load_problem``): the Problem object itself is solved until the first edit, which
+        re-validates from its document (``problem.document``) and drops any change made to
+        the Problem object outside it."""
+        rotor = cls(problem.document, problem.source)
+        rotor._problem = problem
+        return rotor
+
+    def check_report(self) -> str:
+        """The baseline blade per element and its totals against the limits, the conditions
+        and the design variables: the text of ``python -m rotornlp.solve --check``
+        (rotornlp.solve.check_report); nothing is solved."""
+        from rotornlp.solve import check_report
+
+        return check_report(self._problem)
 
     # ---- document --------------------------------------------------------------------------
     def set_document(self, document: Mapping) -> RotorProblem:
@@ -685,17 +782,20 @@ class RotorProblem:
             self._counts["model"] += 1
         return self._model
 
-    def sand(self):
-        """The SandProblem of the current problem: rebuilt when ``nlp_key`` changes, otherwise
-        updated in place (weights, targets, limits, bounds)."""
+    def sand(self, linear_design_rows: int = 0):
+        """The SandProblem of the current problem: rebuilt when ``nlp_key`` or the number of
+        ``linear_design_rows`` (rows reserved for the stability constraint,
+        rotornlp.stability.constraint.ROWS when enforcing) changes, otherwise updated in
+        place (weights, targets, limits, bounds)."""
         from rotornlp.nlp import SandProblem
 
         model = self.model()
-        key = nlp_key(self._problem)
+        key = (nlp_key(self._problem), int(linear_design_rows))
         if self._sand is None or key != self._sand_key:
             if self._sand is not None:
                 self._counts["solver_before"] += self._sand.solver_builds
-            self._sand = SandProblem(self._problem, model)
+            self._sand = SandProblem(self._problem, model,
+                                     linear_design_rows=int(linear_design_rows))
             self._sand_key = key
             self._counts["nlp"] += 1
         elif self._sand.problem is not self._problem or self._sand.model is not model:
@@ -703,6 +803,12 @@ class RotorProblem:
         return self._sand
 
     # ---- solving ---------------------------------------------------------------------------
+    def design_of(self, design=None) -> BladeDesign:
+        """``design`` as a BladeDesign (SI) of this problem: None (the baseline), a Result,
+        a result.json 'design' dict or a BladeDesign. ProblemError("design", ...) if a
+        design dict does not fit the problem."""
+        return self._design(design)
+
     def _design(self, design) -> BladeDesign:
         if design is None:
             return baseline_design(self._problem)
@@ -722,6 +828,7 @@ class RotorProblem:
 
     def _analysis(self, design: BladeDesign, initial_states=None, history=None,
                   progress=False) -> AnalysisResult:
+        say = _printer(progress)
         model = self.model()
         t0 = time.perf_counter()
         props = model.blade.properties(design)
@@ -738,9 +845,9 @@ class RotorProblem:
                 if history is not None:
                     history.append({"condition": _name, "continuation": float(s),
                                     "iteration": int(iteration), "residual_norm": float(norm)})
-                if progress:
-                    print(f"  {_name}: Newton iteration {iteration:2d}  ||R||_inf (scaled) = "
-                          f"{norm:.3e}")
+                if say:
+                    say(f"  {_name}: Newton iteration {iteration:2d}  ||R||_inf (scaled) = "
+                        f"{norm:.3e}")
 
             conditions[name] = solve_condition(model, name, design, props, z0=z0,
                                                callback=callback)
@@ -758,15 +865,7 @@ class RotorProblem:
                                       "total_s": t_end - t0})
 
     def _analysis_data(self, analysis: AnalysisResult) -> dict:
-        from rotornlp.run import analysis_dict
-
-        data = analysis_dict(self._problem, analysis)
-        data.setdefault("states", {n: s.z.tolist() for n, s in analysis.conditions.items()
-                                   if s.converged})
-        if not analysis.converged:
-            data["message"] = "; ".join(f"{n}: {s.message}" for n, s in
-                                        analysis.conditions.items() if not s.converged)
-        return data
+        return analysis_data(self._problem, analysis)
 
     def _baseline_analysis(self, history: list | None = None) -> AnalysisResult:
         """The analysis of the baseline design, cached while the model and design stay."""
@@ -788,7 +887,11 @@ class RotorProblem:
                 progress: bool = False) -> Result:
         """Steady state of every condition at ``design`` (None: the baseline; a Result, a
         result.json design dict or a BladeDesign). ``warm_start``: a Result whose condition
-        states start Newton (default: the rigid-blade momentum guess)."""
+        states start Newton (default: the rigid-blade momentum guess); with the Result of a
+        stored optimum as both (``analyze(stored, warm_start=stored)``, the command line's
+        ``--analysis --design-from``) Newton confirms that very equilibrium. ``progress``:
+        True prints Newton's residual per iteration on stdout, a text stream (e.g.
+        sys.stderr) prints it there."""
         t0 = time.perf_counter()
         history: list = []
         if design is None and warm_start is None and not progress:
@@ -806,19 +909,66 @@ class RotorProblem:
                       states={n: s.z for n, s in analysis.conditions.items()},
                       baseline=base)
 
-    def optimize(self, warm_start: Result | None = None, start=None, progress: bool = False,
-                 options: dict | None = None) -> Result:
-        """One SAND Ipopt solve. ``warm_start``: a previous Result (primal-dual restart when
-        its NLP has the structure of this one, otherwise its design and states); ``start``:
-        a design to start from (Result, design dict, BladeDesign) with a fresh analysis;
-        default: the converged analysis of the baseline. ``options``: extra nlpsol options
-        (e.g. {"ipopt.print_level": 5}); ``progress`` prints Ipopt's iteration lines."""
+    def optimize(self, warm_start: Result | None = None, start=None, progress=False,
+                 options: dict | None = None, *, strategy: str = "sand",
+                 stability: bool = False, enforce_stability: bool | None = None,
+                 time_limit: float | None = None) -> Result:
+        """Optimize the design; returns a Result with the fields of result.json.
+
+        ``strategy``: "sand" (one Ipopt solve of the SAND NLP, default) or "nested-fd" /
+        "nested-exact" (rotornlp.nested: SLSQP on converged analyses, forward-difference or
+        exact implicit-function gradients; they start from the problem's initial design and
+        take no ``warm_start``, ``start`` or ``options``; ``time_limit`` seconds stops them
+        with status "time_limit" and the best feasible design so far).
+
+        SAND: ``warm_start``: a previous Result (primal-dual restart when its NLP has the
+        structure of this one, otherwise its design and states); ``start``: a design to start
+        from (Result, design dict, BladeDesign) with a fresh analysis; default: the
+        converged analysis of the baseline. ``options``: extra nlpsol options (e.g.
+        {"ipopt.print_level": 5}).
+
+        ``stability``: post-check the optimum for aeroelastic stability
+        (rotornlp.stability.constraint.post_check: re-analysis from the optimum's states,
+        collective and cyclic modes of every condition, whirl flutter; ~25 s), as the
+        command line does by default; the result gets a "stability" block and an unstable
+        optimum the status "unstable" (its KKT certificate is kept). Without it the result
+        says stability "not checked". ``enforce_stability`` (SAND only, needs ``stability``;
+        None: the problem's constraints.stability.enforce): an unstable optimum is re-solved
+        with linearized eigenvalue constraints until stable ("stability_constraint" block).
+
+        ``progress``: True prints progress on stdout (Ipopt's iteration lines at print level
+        5 unless ``options`` sets one, SLSQP iterations, Newton residuals), a text stream
+        prints the Python-side lines there (Ipopt always writes to stdout); the stability
+        post-check then reports on stderr.
+        """
+        problem = self._problem
+        if strategy not in STRATEGIES:
+            raise ProblemError("strategy", f"unknown strategy {strategy!r} "
+                               f"(known: {', '.join(STRATEGIES)})")
+        if time_limit is not None and (strategy == "sand" or not time_limit > 0):
+            raise ProblemError("time_limit", "must be a positive number of seconds and goes "
+                               "with the nested strategies")
+        if enforce_stability and (not stability or strategy != "sand"):
+            raise ProblemError("enforce_stability", "goes with stability=True and the "
+                               "SAND strategy")
+        enforce = bool(stability and strategy == "sand" and (
+            problem.constraints.stability_enforce if enforce_stability is None
+            else enforce_stability))
+        if strategy != "sand":
+            if warm_start is not None or start is not None or options:
+                raise ProblemError("strategy", "the nested strategies start from the "
+                                   "problem's initial design (set_design_value moves it) and "
+                                   "take no warm_start, start or options")
+            return self._optimize_nested(strategy, progress, stability, time_limit)
+        from rotornlp.stability import constraint as stability_constraint
+
         t0 = time.perf_counter()
         counts = self.build_counts
-        sand = self.sand()
+        sand = self.sand(stability_constraint.ROWS if enforce else 0)
+        if sand.linear_design_rows:
+            sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
         baseline = self._baseline_analysis()
-        problem = self._problem
         opts = dict(options or {})
         if progress:
             opts.setdefault("ipopt.print_level", 5)
@@ -849,7 +999,13 @@ class RotorProblem:
             w0, _ = sand.start_from_analysis(analysis.design, analysis)
             t_analysis = time.perf_counter()
             opt = sand.solve(w0, options=opts)
-        model = sand.model
+        first_timing = opt.timing
+        check = None
+        if opt.success and stability:
+            opt, check = stability_constraint.post_check(sand, opt, enforce,
+                                                         quiet=not progress)
+        if sand.linear_design_rows:
+            sand.set_linear_design_rows()
         after = self.build_counts
         data = {
             "status": opt.status,
@@ -860,21 +1016,56 @@ class RotorProblem:
             "ipopt": {"return_status": opt.return_status, "iterations": opt.iterations},
             "kkt": opt.kkt,
             "start": how,
-            # interactive solves skip the ~25 s eigenanalysis; the CLI runs it after every
-            # optimization (rotornlp.stability.stability_check for a design)
-            "stability": "not checked",
         }
+        base = self._analysis_data(baseline)
+        self._finish_optimum(data, sand, opt, base, check, enforce)
+        if not opt.success:
+            data["message"] = (f"Ipopt returned {opt.return_status}; the last iterate is not "
+                               "an optimum and is not reported as one")
+        data["timing"] = {
+            "build_s": t_build - t0,
+            "rebuilt": {k: after[k] - counts[k] for k in after},
+            "start_analysis_s": t_analysis - t_build,
+            "setup_s": first_timing["setup_s"],
+            "solve_s": first_timing["solve_s"],
+            "total_s": time.perf_counter() - t0,
+        }
+        if check is not None:
+            data["timing"]["stability_s"] = check["seconds"]
+        return Result(data, opt.history, design=opt.design if opt.success else None,
+                      states=opt.states if opt.success else None,
+                      sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,
+                      baseline=base)
+
+    def _finish_optimum(self, data: dict, sand, opt, base: dict, check, enforce: bool) -> None:
+        """The optimum's fields of result.json (design, constraints, states, conditions,
+        blade, baseline, improvement, stability) or the message of a failed solve."""
+        if check is not None:
+            data["stability"] = check["stability"]
+            if check.get("stability_constraint") is not None:
+                data["stability_constraint"] = check["stability_constraint"]
+            if not check["stable"]:
+                data["status"] = "unstable"
+                data["message"] = "the optimum is aeroelastically unstable (see 'stability'" + (
+                    "; no stable design reached: 'stability_constraint')" if enforce else
+                    "; " + ("the SAND strategy with " if data["strategy"] != "sand" else "") +
+                    "constraints.stability.enforce or --enforce-stability re-solves with "
+                    "linearized eigenvalue constraints)")
+        elif opt.success:
+            # the interactive default skips the ~25 s eigenanalysis (stability=True runs it)
+            data["stability"] = "not checked"
         if opt.success:
             data["design"] = opt.design.as_dict()
             data["constraints"] = opt.constraints
-            data["states"] = {n: z.tolist() for n, z in opt.states.items()}
-        base = self._analysis_data(baseline)
+            # the converged condition unknowns (SI), so a re-analysis confirms this equilibrium
+            data["states"] = {n: np.asarray(z).tolist() for n, z in opt.states.items()}
         data["baseline"] = {
             "objective": base["objective"],
             "figure_of_merit": base["conditions"].get("hover", {}).get("figure_of_merit"),
             "eta": base["conditions"].get("cruise", {}).get("eta"),
         }
         if opt.success:
+            model = sand.model
             props = model.blade.properties(opt.design)
             data["conditions"] = {n: model.condition_outputs(n, opt.states[n], opt.design, props)
                                   for n in sand.condition_names}
@@ -882,17 +1073,61 @@ class RotorProblem:
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
         else:
             data["conditions"] = {}
-            data["message"] = (f"Ipopt returned {opt.return_status}; the last iterate is not "
-                               "an optimum and is not reported as one")
-        t_end = time.perf_counter()
-        data["timing"] = {
-            "build_s": t_build - t0,
-            "rebuilt": {k: after[k] - counts[k] for k in after},
-            "start_analysis_s": t_analysis - t_build,
-            "setup_s": opt.timing["setup_s"],
-            "solve_s": opt.timing["solve_s"],
-            "total_s": t_end - t0,
+
+    def _optimize_nested(self, strategy: str, progress, stability: bool,
+                         time_limit: float | None) -> Result:
+        """A nested optimization (rotornlp.nested.NestedProblem on this problem's SAND NLP)
+        with the result.json fields of the command line's ``--strategy nested-*``."""
+        from rotornlp.nested import NestedProblem
+
+        t0 = time.perf_counter()
+        counts = self.build_counts
+        sand = self.sand()
+        nested = NestedProblem(sand)
+        say = _printer(progress)
+
+        def report(iteration, objective, violation, seconds):
+            say(f"  SLSQP iteration {iteration:3d}  objective {objective:.8f}  max violation "
+                f"{violation:.2e}  {seconds:7.1f} s")
+
+        opt = nested.solve(strategy, time_limit=time_limit, progress=report if say else None)
+        baseline = nested.start_analysis or self._baseline_analysis()
+        base = self._analysis_data(baseline)
+        check = None
+        if opt.success and stability:
+            from rotornlp.stability import constraint as stability_constraint
+
+            _, check = stability_constraint.post_check(sand, opt, False, quiet=not progress)
+        data = {
+            "status": opt.status,
+            "mode": "optimization",
+            "strategy": strategy,
+            "problem": self._problem.name,
+            "objective": opt.objective,
+            "slsqp": opt.slsqp,
+            "kkt": opt.kkt,
+            "evaluations": opt.counts,
+            "start": "baseline",
         }
+        if time_limit is not None:
+            data["time_limit_s"] = float(time_limit)
+        self._finish_optimum(data, sand, opt, base, check, False)
+        if not opt.success:
+            data["message"] = (opt.message or "SLSQP did not converge") + \
+                "; the last iterate is not an optimum and is not reported as one"
+            if opt.best_feasible is not None:
+                best = opt.best_feasible
+                full = np.concatenate([best["d"], np.zeros(nested.n_z)])
+                data["best_feasible"] = {
+                    "objective": best["objective"], "max_violation": best["max_violation"],
+                    "found_after_s": best["time_s"],
+                    "design": sand.numeric_design(full).as_dict()}
+        after = self.build_counts
+        data["timing"] = {"build_s": opt.timing["build_s"], "solve_s": opt.timing["solve_s"],
+                          "rebuilt": {k: after[k] - counts[k] for k in after},
+                          "total_s": time.perf_counter() - t0}
+        if check is not None:
+            data["timing"]["stability_s"] = check["seconds"]
         return Result(data, opt.history, design=opt.design if opt.success else None,
                       states=opt.states if opt.success else None,
                       sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,

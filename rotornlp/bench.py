@@ -1,4 +1,4 @@
-"""Benchmarks: ``python -m rotornlp.bench [NAME ...]``.
+"""Benchmarks: ``python -m rotornlp.bench [NAME ...] [--json PATH]``.
 
 Each benchmark compares two ways of doing the same work in one run and prints both times and
 their ratio (timing claims come from here, never from test assertions). With no name, every
@@ -290,8 +290,35 @@ def bench_stability_gradient() -> dict:
     return run()
 
 
+def _json_value(value):
+    """A benchmark value for JSON: numbers and text as they are, anything else as text."""
+    if isinstance(value, (bool, int, str)) or value is None:
+        return value
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return number if number == number and abs(number) != float("inf") else str(value)
+
+
 def main(argv=None) -> int:
+    """``python -m rotornlp.bench [NAME ...] [--json PATH]``: with ``--json`` the printed
+    results are also written to PATH with the command, the UTC start/end times, the CPU
+    count and the load averages (1, 5, 15 min) at start and end."""
+    import datetime
+    import json
+    import os
+    from pathlib import Path
+
     names = list(sys.argv[1:] if argv is None else argv)
+    json_path = None
+    if "--json" in names:
+        at = names.index("--json")
+        if at + 1 >= len(names) or names[at + 1].startswith("-"):
+            print("error: --json: expected a file path", file=sys.stderr)
+            return 2
+        json_path = Path(names[at + 1])
+        del names[at: at + 2]
     if not names:
         names = list(BENCHMARKS)
     unknown = [name for name in names if name not in BENCHMARKS]
@@ -299,11 +326,29 @@ def main(argv=None) -> int:
         print(f"error: unknown benchmark {unknown[0]!r} (known: {', '.join(BENCHMARKS)})",
               file=sys.stderr)
         return 2
+    record = {"command": "python -m rotornlp.bench " + " ".join(names),
+              "started_utc": datetime.datetime.now(datetime.UTC).isoformat(
+                  timespec="seconds"),
+              "cpus": os.cpu_count(), "load_average_start": list(os.getloadavg()),
+              "benchmarks": {}}
     for name in names:
-        print(f"== {name}: {BENCHMARKS[name].__doc__.strip().splitlines()[0]}")
-        for key, value in BENCHMARKS[name]().items():
+        title = BENCHMARKS[name].__doc__.strip().splitlines()[0]
+        print(f"== {name}: {title}")
+        t0 = time.perf_counter()
+        values = BENCHMARKS[name]()
+        for key, value in values.items():
             text = f"{value:.4g}" if isinstance(value, float) else str(value)
             print(f"   {key:45s} {text}")
+        record["benchmarks"][name] = {
+            "title": title, "wall_s": time.perf_counter() - t0,
+            "results": {key: _json_value(value) for key, value in values.items()}}
+    if json_path is not None:
+        record["finished_utc"] = datetime.datetime.now(datetime.UTC).isoformat(
+            timespec="seconds")
+        record["load_average_end"] = list(os.getloadavg())
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps(record, indent=2) + "\n")
+        print(f"written: {json_path}")
     return 0
 
 

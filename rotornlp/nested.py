@@ -69,7 +69,6 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -575,81 +574,6 @@ class NestedProblem:
         lam_g[self.other_rows] = lam_other
         lam_x = np.concatenate([lam_d, np.zeros(self.n_z)])
         return w, lam_g, lam_x
-
-
-# ---------------------------------------------------------------------------------------------
-# the command-line job (routed from rotornlp.run)
-# ---------------------------------------------------------------------------------------------
-
-
-def run_nested(problem, out_dir: Path, strategy: str, quiet: bool = False,
-               time_limit: float | None = None) -> tuple[int, dict]:
-    """Nested optimization job: result.json (+ report.md and plots if optimal) in out_dir.
-
-    Exit status 0 only for "optimal"; 3 for "failed" and "time_limit"."""
-    from rotornlp.analysis import blade_summary
-    from rotornlp.errors import EXIT_OK, EXIT_SOLVER_FAILURE
-    from rotornlp.model import RotorModel
-    from rotornlp.report import write_plots, write_report, write_result
-    from rotornlp.run import analysis_dict
-
-    model = RotorModel(problem)
-    sand = SandProblem(problem, model)
-    nested = NestedProblem(sand)
-
-    def progress(iteration, objective, violation, seconds):
-        print(f"  SLSQP iteration {iteration:3d}  objective {objective:.8f}  max violation "
-              f"{violation:.2e}  {seconds:7.1f} s", file=sys.stderr)
-
-    opt = nested.solve(strategy, time_limit=time_limit, progress=None if quiet else progress)
-    baseline = nested.start_analysis or solve_analysis(problem, sand.base, model)
-    base = analysis_dict(problem, baseline)
-    result = {
-        "status": opt.status,
-        "mode": "optimization",
-        "strategy": strategy,
-        "problem": problem.name,
-        "objective": opt.objective,
-        "slsqp": opt.slsqp,
-        "kkt": opt.kkt,
-        "evaluations": opt.counts,
-        "timing": {"build_s": opt.timing["build_s"], "solve_s": opt.timing["solve_s"],
-                   "total_s": opt.timing["build_s"] + opt.timing["total_s"]},
-        "baseline": {
-            "objective": base["objective"],
-            "figure_of_merit": base["conditions"].get("hover", {}).get("figure_of_merit"),
-            "eta": base["conditions"].get("cruise", {}).get("eta"),
-        },
-    }
-    if time_limit is not None:
-        result["time_limit_s"] = float(time_limit)
-    if opt.success:
-        result["design"] = opt.design.as_dict()
-        result["constraints"] = opt.constraints
-        # the converged condition unknowns (SI), so a re-analysis can confirm this equilibrium
-        result["states"] = {n: z.tolist() for n, z in opt.states.items()}
-        props = model.blade.properties(opt.design)
-        result["conditions"] = {n: model.condition_outputs(n, opt.states[n], opt.design, props)
-                                for n in sand.condition_names}
-        result["blade"] = blade_summary(model, props)
-        result["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
-    else:
-        result["conditions"] = {}
-        result["message"] = (opt.message or "SLSQP did not converge") + \
-            "; the last iterate is not an optimum and is not reported as one"
-        if opt.best_feasible is not None:
-            best = opt.best_feasible
-            full = np.concatenate([best["d"], np.zeros(nested.n_z)])
-            result["best_feasible"] = {
-                "objective": best["objective"], "max_violation": best["max_violation"],
-                "found_after_s": best["time_s"],
-                "design": sand.numeric_design(full).as_dict()}
-    out_dir = Path(out_dir)
-    write_result(out_dir, result)
-    if opt.success:
-        write_report(out_dir, result)
-        write_plots(out_dir, result, baseline=base["conditions"])
-    return (EXIT_OK if opt.success else EXIT_SOLVER_FAILURE), result
 
 
 # ---------------------------------------------------------------------------------------------

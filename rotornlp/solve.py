@@ -3,6 +3,11 @@
 ``--check`` validates the problem and prints the baseline blade (per-element geometry, mass
 and section stiffness; blade totals against their limits) without solving anything.
 
+Built on the public API: the problem is loaded by ``rotornlp.api.load`` (a RotorProblem) and
+solved by the jobs of rotornlp.run (``RotorProblem.analyze`` / ``optimize``; the Result
+writes result.json, report.md and the plots). This module parses the arguments, refuses
+meaningless combinations, prints the summary and returns the exit status.
+
 Bad input (any ``ProblemError``): one line ``error: <path>: <message>`` on stderr, exit
 status 2, no traceback, nothing written. Exit 0 otherwise (a baseline that violates a
 constraint is reported as FAIL, it is not bad input).
@@ -18,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from rotornlp.errors import EXIT_BAD_INPUT, EXIT_OK, ProblemError
-from rotornlp.problem import Problem, load_problem
+from rotornlp.problem import Problem
 from rotornlp.section import (
     Box,
     FixedMass,
@@ -271,9 +276,11 @@ def check_report(problem: Problem) -> str:
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        problem = load_problem(args.problem, args.overrides)
+        from rotornlp.api import load
+
+        rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
         if args.check:
-            print(check_report(problem))
+            print(rotor.check_report())
             return EXIT_OK
         from rotornlp.run import run_analysis, run_optimization
 
@@ -292,17 +299,13 @@ def main(argv=None) -> int:
                                "--analysis or a nested strategy)")
         if args.no_stability and args.analysis:
             raise ProblemError("--no-stability", "goes with optimization, not --analysis")
-        if args.enforce_stability:
-            import dataclasses
-
-            problem = dataclasses.replace(problem, constraints=dataclasses.replace(
-                problem.constraints, stability_enforce=True))
         if args.analysis:
-            status, result = run_analysis(problem, Path(args.out), args.design_from, args.quiet)
+            status, result = run_analysis(rotor, Path(args.out), args.design_from, args.quiet)
         else:
-            status, result = run_optimization(problem, Path(args.out), args.quiet,
-                                              args.strategy, args.time_limit,
-                                              stability=not args.no_stability)
+            status, result = run_optimization(
+                rotor, Path(args.out), args.quiet, args.strategy, args.time_limit,
+                stability=not args.no_stability,
+                enforce_stability=True if args.enforce_stability else None)
         _summary(result, Path(args.out))
         return status
     except ProblemError as exc:
@@ -333,7 +336,8 @@ def _summary(result: dict, out: Path) -> None:
     elif stability is not None:
         print(f"  stability: {stability}")
     if "kkt" in result:
-        k = result["kkt"]["scaled"]
+        # result.json holds a non-finite residual (a failed solve) as null: printed as nan
+        k = {key: math.nan if v is None else v for key, v in result["kkt"]["scaled"].items()}
         print(f"  KKT (scaled): stationarity {k['stationarity']:.2e}, infeasibility "
               f"{k['primal_infeasibility']:.2e}, complementarity {k['complementarity']:.2e}")
     if result.get("message"):
