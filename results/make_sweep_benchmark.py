@@ -2,6 +2,7 @@
 optima, re-measured and put beside the idle reference.
 
     python results/make_sweep_benchmark.py        # about a minute on an idle 2-core machine
+    python results/make_sweep_benchmark.py --md-only   # the .md again from the stored .json
 
 runs ``python -m rotornlp.bench sweep --json results/sweep_benchmark.json`` (the benchmark is
 rotornlp.sweep.bench_sweep: 8 ply-angle analyses of the XV-15 problem on a LocalCluster of 1
@@ -59,12 +60,17 @@ def _text(value) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def main() -> int:
-    run = subprocess.run([sys.executable, "-m", "rotornlp.bench", "sweep", "--json", str(JSON)],
-                         cwd=ROOT, capture_output=True, text=True)
-    if run.returncode != 0:
-        print(run.stdout + run.stderr, file=sys.stderr)
-        return run.returncode
+def main(argv=None) -> int:
+    """``--md-only``: rewrite the .md from the stored sweep_benchmark.json (no new run)."""
+    argv = sys.argv[1:] if argv is None else argv
+    printed = ""
+    if "--md-only" not in argv:
+        run = subprocess.run([sys.executable, "-m", "rotornlp.bench", "sweep", "--json",
+                              str(JSON)], cwd=ROOT, capture_output=True, text=True)
+        if run.returncode != 0:
+            print(run.stdout + run.stderr, file=sys.stderr)
+            return run.returncode
+        printed = run.stdout
     record = json.loads(JSON.read_text())
     now = record["benchmarks"]["sweep"]["results"]
     idle_text = IDLE.read_text()
@@ -108,7 +114,7 @@ def main() -> int:
                      f"{_text(now[key]) if key in now else '—'} |")
     lines += ["", "Reading. The 8 points are independent analyses, so the ideal speed-up on 2 "
               "cores is 2 (4 points per worker)."]
-    for label, values in (("idle reference", idle), ("this run", now)):
+    for label, values in (("Idle reference", idle), ("This run", now)):
         try:
             one = float(values["1 worker(s): mean s per point on its worker"])
             two = float(values["2 worker(s): mean s per point on its worker"])
@@ -123,7 +129,7 @@ def main() -> int:
                   "run); the times do.")
     lines.append("")
     MD.write_text("\n".join(lines))
-    print(run.stdout, end="")
+    print(printed, end="")
     print(f"written: {MD}")
     return 0
 
