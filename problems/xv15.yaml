@@ -149,6 +149,11 @@ section:
 # DATA: paper, "Optimization Results" section. trim ct_sigma: the collective of each condition
 # is an unknown closed by the thrust target (paper eq. 26). metric: figure of merit in hover,
 # axial efficiency T V / P in cruise.
+# trim: thrust holds the THRUST (N) instead of C_T/sigma when the rotor speed changes (the
+# aircraft weight in hover, its drag in cruise): thrust_N, or by default the thrust that
+# ct_sigma gives at the condition's rpm (hover 32,929 N, cruise 3,431 N). At a fixed rpm both
+# trims are the same equations; they differ only when the rotor speed is a design variable
+# (design.rotor_speed) or the rpm is changed with the thrust given.
 conditions:
   hover:  {ct_sigma: 0.13,  rpm: 565, airspeed_kt: 0,   altitude_ft: 0,     trim: ct_sigma, metric: figure_of_merit}
   cruise: {ct_sigma: 0.046, rpm: 458, airspeed_kt: 300, altitude_ft: 25000, trim: ct_sigma, metric: axial_efficiency}
@@ -180,6 +185,19 @@ constraints:
   tsai_wu_max: 1.0                         # DATA: Tsai-Wu at the blade root (paper) <= 1
   tsai_wu_elements: root
   stability: {enforce: false}              # paper: checked at the end (a post-check here)
+  # DATA: maximum steady-state torque of the XV-15 rotor shaft, 130,000 lb-in = 14,688 N m
+  # (paper, rotor-speed study). One number: every condition (or {hover: .., cruise: ..}).
+  # Rotor torque Q_r = -Q M_hub.a3, the torque the rotor absorbs (rotornlp.rotor); baseline
+  # 10,680 N m in hover and 12,449 N m in cruise, so inactive at the nominal speeds.
+  shaft_torque_max_N_m: 14688
+  # ASSUMPTION: helical tip Mach limits sqrt((Omega R)^2 + V^2)/a, from drag divergence of the
+  # NACA 64-208 tip section (t/c 0.08). Korn's relation M_dd = 0.87 - t/c - c_l/10 (kappa 0.87,
+  # conventional section; 64-series sections reach ~0.02 more) gives ~0.76-0.77 at the hover
+  # tip c_l ~0.4 -> 0.75 hover limit (650 rpm); in cruise the tip c_l ~0.1-0.2 and the
+  # sections inboard see a lower Mach, so the tip may run at the onset of divergence ->
+  # 0.80 cruise limit (486 rpm at 300 kt, 25,000 ft). Nominal: 0.662 hover, 0.772 cruise.
+  # With a fixed rotor speed these rows are constants, checked once at the start.
+  tip_mach_max: {hover: 0.75, cruise: 0.80}
 
 design:
   # ply | ply_twist | all (73 variables with 12 elements, the paper's full study) | custom
@@ -196,6 +214,16 @@ design:
     wall_thickness_horizontal_m: [0.0005, 0.012]
     wall_thickness_vertical_m: [0.0005, 0.012]
     nonstructural_mass_kg_m: [0.0, 10.0]
+  # Rotor speed of each condition as an NLP variable (paper, rotor-speed study); works with
+  # any study. free: a list of condition names (default none: the rpm of each condition is
+  # fixed). bounds_rpm: [lower, upper] per free condition (required for it; lower == upper
+  # pins it). ASSUMPTION: -12% / +15% about the nominal hover 565 rpm (the upper bound from
+  # the centrifugal load path, CF ~ Omega^2 +32%) and -24% / +9% about the cruise 458 rpm (the
+  # paper's optima 617.5 and 394.5-414.6 rpm are inside); the tip Mach limits above and the
+  # shaft torque limit are the physical limits. Example: --set design.rotor_speed.free=[hover]
+  rotor_speed:
+    free: []
+    bounds_rpm: {hover: [500, 650], cruise: [350, 500]}
 
 solver:
   ipopt: {tol: 1.0e-10, max_iter: 500, linear_solver: mumps, print_level: 0}

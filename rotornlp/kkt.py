@@ -57,7 +57,9 @@ def certificate(nlp, w, lam_g, lam_x, lbw, ubw) -> dict:
         return float(np.max(both)) if both.size else 0.0
 
     dual = max(sign_wrong(lam_g, nlp.lbg, nlp.ubg), sign_wrong(lam_x, lbw, ubw))
-    x_scale = np.concatenate([nlp.d_scale] + [nlp.z_scales[n] for n in nlp.condition_names])
+    x_scale = getattr(nlp, "w_scale", None)
+    if x_scale is None:
+        x_scale = np.concatenate([nlp.d_scale] + [nlp.z_scales[n] for n in nlp.condition_names])
     scaled = {
         "stationarity": float(np.max(np.abs(stationarity_vec))) if w.size else 0.0,
         "primal_infeasibility": float(max(np.max(g_viol, initial=0.0),

@@ -43,6 +43,7 @@ def operating(condition) -> Operating:
         trim=condition.trim,
         ct_sigma=condition.ct_sigma,
         collective=condition.collective,
+        thrust=getattr(condition, "thrust_target", None),
     )
 
 
@@ -69,9 +70,14 @@ class RotorModel:
             for c in problem.conditions
         }
 
-    def condition_outputs(self, name: str, z, design: BladeDesign, blade_props) -> dict:
-        """Numeric outputs of a converged condition state z (for result.json)."""
+    def condition_outputs(self, name: str, z, design: BladeDesign, blade_props,
+                          omega: float | None = None) -> dict:
+        """Numeric outputs of a converged condition state z (for result.json). ``omega``
+        (rad/s): the rotor speed of z when it is not the condition's (free rotor speed); the
+        outputs then also give ``rpm`` and ``helical_tip_mach``."""
         cm = self.conditions[name]
+        if omega is not None:
+            cm = cm.at_speed(float(omega))
         z = ca.DM(z)
         perf = {k: float(v) for k, v in cm.performance(z, blade_props.structure).items()}
         alpha = float(cm.angle_of_attack_at(z, blade_props.structure, 0.75))
@@ -106,6 +112,9 @@ class RotorModel:
         else:
             out["figure_of_merit"] = perf["figure_of_merit"]
         out["metric"] = self.metric(name, perf)
+        if omega is not None:
+            out["rpm"] = float(omega) * 30.0 / np.pi
+            out["helical_tip_mach"] = float(cm.helical_tip_mach())
         return out
 
     def metric(self, name: str, perf: dict) -> float:
@@ -115,8 +124,11 @@ class RotorModel:
             return perf["figure_of_merit"]
         return perf["eta"]
 
-    def metric_expression(self, name: str, z, blade_props):
-        perf = self.conditions[name].performance(z, blade_props.structure)
+    def metric_expression(self, name: str, z, blade_props, condition_model=None):
+        """F_M or eta of condition ``name`` at z; ``condition_model``: the condition at another
+        (e.g. symbolic) rotor speed, ConditionModel.at_speed (default: the built one)."""
+        cm = condition_model or self.conditions[name]
+        perf = cm.performance(z, blade_props.structure)
         if self.problem.condition(name).metric == "figure_of_merit":
             return perf["figure_of_merit"]
         return perf["eta"]

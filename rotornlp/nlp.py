@@ -1,8 +1,13 @@
 """The SAND problem: design, every condition's states, all residuals and constraints, one NLP.
 
-Unknowns w = [d / d_scale, z_hover / z_scale, z_cruise / z_scale, ...]: the free design
-variables (rotornlp.blade.DESIGN_ORDER, SI divided by a typical magnitude) and, for every
-flight condition, its beam, inflow and collective unknowns (ConditionModel.scales).
+Unknowns w = [d / d_scale, z_hover / z_scale, z_cruise / z_scale, ..., Omega_c / Omega_c,nom]:
+the free design variables (rotornlp.blade.DESIGN_ORDER, SI divided by a typical magnitude),
+for every flight condition its beam, inflow and collective unknowns (ConditionModel.scales),
+and last the rotor speed of every condition whose speed is free (``design.rotor_speed``),
+divided by its nominal value (the condition's rpm), so Ipopt sees O(1) values; its bounds
+are ``design.rotor_speed.bounds_rpm``. Such a condition's residual, metric and constraints are
+built on ConditionModel.at_speed(Omega_c): Omega enters every term exactly. With no free
+speed the graph is the fixed-speed one, without extra symbols.
 
     minimize    -(K1 F_M(hover) + K2 eta(cruise))                         (paper eq. 25)
     subject to  R_c(z_c, d) / r_scale = 0        every condition c (beam, inflow, trim eq. 26)
@@ -11,6 +16,8 @@ flight condition, its beam, inflow and collective unknowns (ConditionModel.scale
                 blade mass <= m_ref, autorotational inertia >= I_A,ref       (relative form)
                 t_h/H <= 0.1, t_v/W <= 0.1 per element; box inside the airfoil (margins >= 0)
                 alpha(0.75R) <= limit per condition
+                shaft torque Q_r <= limit, helical tip Mach <= limit per condition (if given;
+                      with a fixed speed the tip Mach row is a constant: a start check)
                 Tsai-Wu index <= 1 at every ply and contour point of the root element(s),
                       every condition
                 bounds on the design variables.
@@ -104,6 +111,7 @@ class OptimizationResult:
     constraints: dict
     timing: dict
     history: list = field(default_factory=list)
+    rotor_speeds: dict = field(default_factory=dict)  # condition -> Omega (rad/s), every one
 
 
 class SandProblem:
@@ -153,9 +161,20 @@ class SandProblem:
             self.z_scales[name], self.r_scales[name] = zs, rs
             self.offsets[name] = (offset, offset + cm.layout.n_states)
             offset += cm.layout.n_states
+        # free rotor speeds, last: w = Omega / Omega_nominal
+        self.nominal_speeds = {c.name: float(c.omega) for c in p.conditions}
+        self.speed_names = [c.name for c in p.conditions if c.rotor_speed_free]
+        self.speed_offsets = {name: offset + k for k, name in enumerate(self.speed_names)}
+        offset += len(self.speed_names)
         self.n_w = offset
         w = ca.SX.sym("w", self.n_w)
         self.w_sym = w
+        self.condition_models = {}
+        for name in self.condition_names:
+            cm = model.conditions[name]
+            if name in self.speed_offsets:
+                cm = cm.at_speed(w[self.speed_offsets[name]] * self.nominal_speeds[name])
+            self.condition_models[name] = cm
         d = w[: self.n_design] * ca.DM(self.d_scale)
         design = design_with_free(p, self.base, d)
         blade_props = model.blade.properties(design)
@@ -182,7 +201,7 @@ class SandProblem:
         objective = 0
         for name in self.condition_names:
             objective = objective + self._p[f"weight_{name}"] * model.metric_expression(
-                name, states[name], blade_props)
+                name, states[name], blade_props, self.condition_models[name])
         blocks = self._constraint_blocks(design, states, blade_props)
         if self.linear_design_rows:
             k = self.linear_design_rows
@@ -231,8 +250,9 @@ class SandProblem:
     # ---- parameters: what changes without rebuilding --------------------------------------
     @staticmethod
     def _targets(problem) -> dict:
-        return {c.name: (c.trim, c.ct_sigma if c.trim == "ct_sigma" else c.collective)
-                for c in problem.conditions}
+        values = {"ct_sigma": lambda c: c.ct_sigma, "thrust": lambda c: c.thrust_target,
+                  "collective": lambda c: c.collective}
+        return {c.name: (c.trim, values[c.trim](c)) for c in problem.conditions}
 
     def _parameter_values(self, problem) -> np.ndarray:
         c = problem.constraints
@@ -261,6 +281,13 @@ class SandProblem:
         if {n: t[0] for n, t in self._targets(problem).items()} != \
                 {n: t[0] for n, t in self._built_targets.items()}:
             raise ValueError("update: the flight conditions or their trim modes changed")
+        if [cn.rotor_speed_free for cn in old.conditions] != \
+                [cn.rotor_speed_free for cn in problem.conditions]:
+            raise ValueError("update: the free rotor speeds changed (rebuild)")
+        if set(c_old.shaft_torque_max) != set(c.shaft_torque_max) or \
+                set(c_old.tip_mach_max) != set(c.tip_mach_max):
+            raise ValueError("update: shaft torque or tip Mach constraints added or removed "
+                             "(rebuild)")
         for key in ("blade_mass_max", "autorotational_inertia_min", "thin_wall_ratio_max",
                     "tsai_wu_max"):
             if (getattr(c_old, key) is None) != (getattr(c, key) is None):
@@ -309,6 +336,12 @@ class SandProblem:
             block.limit, block.upper = limit, np.full(k, limit)
         elif block.name.startswith("tsai_wu_"):
             block.limit, block.upper = c.tsai_wu_max, np.full(k, c.tsai_wu_max)
+        elif block.name.startswith("shaft_torque_"):
+            limit = c.shaft_torque_max[block.name[len("shaft_torque_"):]]
+            block.limit, block.upper = limit, np.full(k, limit / block.scale[0])
+        elif block.name.startswith("tip_mach_"):
+            limit = c.tip_mach_max[block.name[len("tip_mach_"):]]
+            block.limit, block.upper = limit, np.full(k, limit)
 
     def _constraint_blocks(self, design, states, blade_props) -> list[ConstraintBlock]:
         p, model = self.problem, self.model
@@ -316,11 +349,15 @@ class SandProblem:
         n = p.n_elements
         blocks = []
         for name in self.condition_names:
-            cm = model.conditions[name]
+            cm = self.condition_models[name]
             r = cm.residual(states[name], blade_props.structure)
-            # the trim row R_trim = C_T/sigma - target (or collective - target) is the last
-            # row (rotornlp.rotor); the built target is swapped for the parameter
-            r[-1] = r[-1] + self._built_targets[name][1] - self._p[f"target_{name}"]
+            # the trim row R_trim = C_T/sigma - k target (or collective - target) is the last
+            # row (rotornlp.rotor; k = 1, or 1/(rho pi R^2 (Omega R)^2 sigma) for thrust
+            # trim); the built target is swapped for the parameter
+            change = self._built_targets[name][1] - self._p[f"target_{name}"]
+            if cm.operating.trim == "thrust":
+                change = change * cm.trim_target_factor()
+            r[-1] = r[-1] + change
             r = r / ca.DM(self.r_scales[name])
             m = r.numel()
             blocks.append(ConstraintBlock(f"residual_{name}", r, np.zeros(m), np.zeros(m),
@@ -361,11 +398,28 @@ class SandProblem:
             limit = (c.alpha_075_max or {}).get(name)
             if limit is None:
                 continue
-            alpha = model.conditions[name].angle_of_attack_at(states[name],
-                                                              blade_props.structure, 0.75)
+            alpha = self.condition_models[name].angle_of_attack_at(states[name],
+                                                                   blade_props.structure, 0.75)
             blocks.append(ConstraintBlock(f"alpha_075_{name}", alpha, np.full(1, -np.inf),
                                           np.full(1, limit), np.ones(1), "inequality", limit,
                                           f"{name}: angle of attack at 0.75R (rad)"))
+        for name in self.condition_names:
+            cm = self.condition_models[name]
+            limit = c.shaft_torque_max.get(name)
+            if limit is not None:
+                # rotor shaft torque Q_r = -Q M_hub.a3 (rotornlp.rotor), in units of the limit
+                torque = cm.performance(states[name], blade_props.structure)["torque"]
+                blocks.append(ConstraintBlock(
+                    f"shaft_torque_{name}", torque / limit, np.full(1, -np.inf), np.ones(1),
+                    np.full(1, limit), "inequality", limit,
+                    f"{name}: rotor shaft torque <= limit (N m)"))
+            limit = c.tip_mach_max.get(name)
+            if limit is not None:
+                mach = ca.SX(cm.helical_tip_mach())
+                blocks.append(ConstraintBlock(
+                    f"tip_mach_{name}", mach, np.full(1, -np.inf), np.full(1, limit),
+                    np.ones(1), "inequality", limit,
+                    f"{name}: helical tip Mach sqrt((Omega R)^2 + V^2)/a"))
         if c.tsai_wu_max is not None and p.material.Xt is not None:
             for name in self.condition_names:
                 for e in c.tsai_wu_elements:
@@ -434,7 +488,24 @@ class SandProblem:
         ubw = np.full(self.n_w, np.inf)
         lbw[: self.n_design] = lower / self.d_scale
         ubw[: self.n_design] = upper / self.d_scale
+        for cond in self.problem.conditions:
+            if cond.name in self.speed_offsets:
+                k = self.speed_offsets[cond.name]
+                lbw[k], ubw[k] = np.asarray(cond.omega_bounds) / self.nominal_speeds[cond.name]
         return lbw, ubw
+
+    @property
+    def w_scale(self) -> np.ndarray:
+        """SI value of each unknown per unit of w (design, condition states, rotor speeds)."""
+        return np.concatenate([self.d_scale] + [self.z_scales[n] for n in self.condition_names]
+                              + [np.array([self.nominal_speeds[n] for n in self.speed_names])])
+
+    def numeric_speeds(self, w) -> dict:
+        """Rotor speed (rad/s) of every condition at w: the free ones from w, else nominal."""
+        w = np.asarray(w, dtype=float)
+        return {n: float(w[self.speed_offsets[n]]) * self.nominal_speeds[n]
+                if n in self.speed_offsets else self.nominal_speeds[n]
+                for n in self.condition_names}
 
     def start_from_analysis(self, design: BladeDesign | None = None, analysis=None):
         """w0 from a converged analysis of ``design`` (default: the baseline)."""
@@ -448,6 +519,9 @@ class SandProblem:
         for name in self.condition_names:
             lo, hi = self.offsets[name]
             w0[lo:hi] = analysis.conditions[name].z / self.z_scales[name]
+        lbw, ubw = self.bounds()
+        for k in self.speed_offsets.values():  # the analysis is at the nominal speed
+            w0[k] = float(np.clip(1.0, lbw[k], ubw[k]))
         return w0, analysis
 
     # ---- solve -----------------------------------------------------------------------------
@@ -537,7 +611,7 @@ class SandProblem:
             constraints=self.constraint_report(w, lam_g),
             timing={"build_s": self.build_time, "setup_s": t_setup - t0,
                     "solve_s": t_solve - t_setup},
-            history=history,
+            history=history, rotor_speeds=self.numeric_speeds(w),
         )
 
     def numeric_design(self, w) -> BladeDesign:

@@ -96,7 +96,7 @@ STUDIES = (*STUDY_PRESETS, "custom")
 # explicit fixed per-wall lists (k = 0)
 LAYUP_FAMILIES = (*FAMILY_LAYUPS, "explicit")
 METRICS = ("figure_of_merit", "axial_efficiency")
-TRIM_MODES = ("ct_sigma", "collective")
+TRIM_MODES = ("ct_sigma", "thrust", "collective")
 SECTION_MODELS = ("thin_wall", "fe")
 FE_MESHES = ("crude", "refined")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
@@ -185,6 +185,7 @@ SCHEMA: dict = {
             "altitude_m": LEAF,
             "trim": LEAF,
             "collective_deg": LEAF,
+            "thrust_N": LEAF,
             "metric": LEAF,
         }
     },
@@ -199,11 +200,14 @@ SCHEMA: dict = {
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
         "stability": {"enforce": LEAF, "max_real_part": LEAF},
+        "shaft_torque_max_N_m": LEAF,  # a number (every condition) or {condition: N m}
+        "tip_mach_max": {"*": LEAF},
     },
     "design": {
         "study": LEAF,
         "free": {name: LEAF for name in DESIGN_NAMES},
         "bounds": {g[1]: LEAF for g in DESIGN_GROUPS},
+        "rotor_speed": {"free": LEAF, "bounds_rpm": {"*": LEAF}},
     },
     "solver": {
         "ipopt": {k: LEAF for k in _IPOPT_OPTIONS},
@@ -502,9 +506,14 @@ class Condition:
     """One flight condition (axial flow), SI.
 
     trim ``ct_sigma``: collective is an unknown closed by C_T/sigma = ct_sigma (``collective``
-    is then the initial guess or None); trim ``collective``: collective (rad, at 0.75R) fixed,
-    ct_sigma None. metric: ``figure_of_merit`` (C_T^1.5/(sqrt 2 C_P)) or ``axial_efficiency``
-    (T V / P).
+    is then the initial guess or None); trim ``thrust``: closed by T = ``thrust_target`` (N),
+    held when the rotor speed changes (``ct_sigma`` is the same thrust at ``omega``); trim
+    ``collective``: collective (rad, at 0.75R) fixed, ct_sigma None. metric:
+    ``figure_of_merit`` (C_T^1.5/(sqrt 2 C_P)) or ``axial_efficiency`` (T V / P).
+
+    Rotor speed as a design variable (``design.rotor_speed``): ``rotor_speed_free`` and
+    ``omega_bounds`` (lower, upper) in rad/s (lower == upper pins it); ``omega`` is then the
+    nominal speed (the NLP's scale and start, and where ``thrust`` trim takes its default).
     """
 
     name: str
@@ -521,6 +530,9 @@ class Condition:
     speed_of_sound: float  # m/s
     radius: float  # m, rotor radius (copied for the derived quantities)
     solidity: float
+    thrust_target: float | None = None  # N, trim: thrust
+    rotor_speed_free: bool = False
+    omega_bounds: tuple[float, float] | None = None  # rad/s, when rotor_speed_free
 
     @property
     def rpm(self) -> float:
@@ -550,7 +562,9 @@ class Condition:
 
     @property
     def thrust(self) -> float | None:
-        """Target rotor thrust (N): C_T rho pi R^2 (Omega R)^2."""
+        """Target rotor thrust (N): C_T rho pi R^2 (Omega R)^2 (``thrust_target`` if set)."""
+        if self.thrust_target is not None:
+            return self.thrust_target
         ct = self.thrust_coefficient
         if ct is None:
             return None
@@ -579,7 +593,9 @@ class Constraints:
     thin_wall_ratio_max (t_h/H and t_v/W, see geometry.thin_wall_ratios); box_inside_airfoil
     with skin ``box_clearance`` (m); alpha_075_max: condition -> angle of attack limit at 0.75R
     (rad); tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
-    eigenvalue real parts <= stability_max_real_part (1/s).
+    eigenvalue real parts <= stability_max_real_part (1/s); shaft_torque_max: condition ->
+    rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor, rotornlp.rotor);
+    tip_mach_max: condition -> limit on the helical tip Mach sqrt((Omega R)^2 + V^2)/a.
     """
 
     blade_mass_max: float | None
@@ -592,6 +608,8 @@ class Constraints:
     tsai_wu_elements: tuple[int, ...]
     stability_enforce: bool
     stability_max_real_part: float
+    shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
+    tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
 
 
 @dataclass(frozen=True)
@@ -1175,7 +1193,27 @@ def _conditions(node: _Node, radius: float, solidity: float, mach_cap: float):
         )
         temperature, pressure, density, sound = _atmosphere(altitude, altitude_path)
         trim = c.choice("trim", TRIM_MODES, required=False, default="ct_sigma")
-        if trim == "ct_sigma":
+        thrust_target = None
+        if c.has("thrust_N") and trim != "thrust":
+            raise ProblemError(_join(c.path, "thrust_N"), "only with trim: thrust")
+        if trim == "thrust":
+            # thrust held when the rotor speed changes: T = thrust_N, or by default the thrust
+            # that ct_sigma gives at this condition's rpm (C_T/sigma rho pi R^2 (Omega R)^2 sigma)
+            collective = c.number("collective_deg", required=False, ge=-90.0, le=90.0)
+            norm = density * math.pi * radius**2 * (omega * radius) ** 2 * solidity
+            if c.has("thrust_N"):
+                if c.has("ct_sigma"):
+                    raise ProblemError(_join(c.path, "ct_sigma"),
+                                       "give ct_sigma or thrust_N with trim: thrust, not both")
+                thrust_target = c.number("thrust_N", gt=0.0, unit="N")
+                ct_sigma = thrust_target / norm
+                if not ct_sigma < 0.3:
+                    raise ProblemError(_join(c.path, "thrust_N"),
+                                       f"C_T/sigma {ct_sigma:.3f} at this rpm: must be < 0.3")
+            else:
+                ct_sigma = c.number("ct_sigma", gt=0.0, lt=0.3)
+                thrust_target = ct_sigma * norm
+        elif trim == "ct_sigma":
             ct_sigma = c.number("ct_sigma", gt=0.0, lt=0.3)
             collective = c.number("collective_deg", required=False, ge=-90.0, le=90.0)
         else:
@@ -1214,8 +1252,54 @@ def _conditions(node: _Node, radius: float, solidity: float, mach_cap: float):
                 speed_of_sound=sound,
                 radius=radius,
                 solidity=solidity,
+                thrust_target=thrust_target,
             )
         )
+    return tuple(out)
+
+
+def _rotor_speed(node: _Node, conditions: tuple, radius: float) -> tuple:
+    """``design.rotor_speed``: {free: [condition, ...], bounds_rpm: {condition: [lo, hi]}} ->
+    the conditions with rotor_speed_free and omega_bounds (rad/s) set. lo == hi pins the
+    speed (an NLP variable with equal bounds); the nominal rpm need not lie inside."""
+    import dataclasses
+
+    names = tuple(c.name for c in conditions)
+    raw = node.value.get("free") if isinstance(node.value, dict) else None
+    free_path = _join(node.path, "free")
+    if raw is None:
+        free = ()
+    elif isinstance(raw, str):
+        free = (raw,)
+    elif isinstance(raw, list) and all(isinstance(x, str) for x in raw):
+        free = tuple(raw)
+    else:
+        raise ProblemError(free_path, "expected a list of flight condition names")
+    for i, item in enumerate(free):
+        if item not in names:
+            raise ProblemError(_join(free_path, i), f"'{item}' is not a flight condition"
+                               + _suggest(item, names))
+    # bounds of conditions not in the problem are ignored (a one-condition copy of a file
+    # stays valid); only the free conditions' bounds are read
+    bounds_node = node.mapping("bounds_rpm", required=False)
+    out = []
+    for c in conditions:
+        path = _join(bounds_node.path, c.name)
+        if c.name not in free:
+            out.append(c)
+            continue
+        if not bounds_node.has(c.name):
+            raise ProblemError(path, f"required: the rotor speed of {c.name} is free")
+        lower, upper = bounds_node.numbers(c.name, length=2, gt=0.0)
+        if lower > upper:
+            raise ProblemError(path, f"lower bound {lower:g} rpm above the upper bound "
+                               f"{upper:g} rpm")
+        mach = math.hypot(upper * RPM * radius, c.airspeed) / c.speed_of_sound
+        if mach >= 1.0:
+            raise ProblemError(path, f"helical tip Mach number {mach:.3f} >= 1 at the upper "
+                               "bound: outside the thin-airfoil model")
+        out.append(dataclasses.replace(c, rotor_speed_free=True,
+                                       omega_bounds=(float(lower * RPM), float(upper * RPM))))
     return tuple(out)
 
 
@@ -1432,6 +1516,21 @@ def _validate(doc: dict, source: str | None) -> Problem:
         st = k.mapping("stability")
         stab_enforce = st.boolean("enforce", required=False, default=False)
         stab_real = st.number("max_real_part", required=False, default=0.0, le=0.0)
+    # rotor speed study: shaft torque limit (one number for every condition, or per
+    # condition) and helical tip Mach limits per condition
+    raw_torque = k.value.get("shaft_torque_max_N_m") if isinstance(k.value, dict) else None
+    if isinstance(raw_torque, dict):
+        torque_node = k.mapping("shaft_torque_max_N_m")
+        torque_max = {c: torque_node.number(c, gt=0.0, unit="N m")
+                      for c in names if torque_node.has(c)}
+    elif raw_torque is not None:
+        limit = k.number("shaft_torque_max_N_m", gt=0.0, unit="N m")
+        torque_max = {c: limit for c in names}
+    else:
+        torque_max = {}
+    # (limits of conditions not in the problem are ignored: a one-condition copy stays valid)
+    tip_node = k.mapping("tip_mach_max", required=False)
+    tip_mach_max = {c: tip_node.number(c, gt=0.0, lt=1.0) for c in names if tip_node.has(c)}
     constraints = Constraints(
         blade_mass_max=k.number("blade_mass_max_kg", required=False, gt=0.0, unit="kg"),
         autorotational_inertia_min=k.number(
@@ -1445,6 +1544,8 @@ def _validate(doc: dict, source: str | None) -> Problem:
         tsai_wu_elements=tsai_wu_elements,
         stability_enforce=stab_enforce,
         stability_max_real_part=stab_real,
+        shaft_torque_max=torque_max,
+        tip_mach_max=tip_mach_max,
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max
@@ -1526,6 +1627,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
             )
         )
     design = Design(study=study, variables=tuple(variables))
+    conditions = _rotor_speed(d.mapping("rotor_speed", required=False), conditions, radius)
 
     # -- solver ------------------------------------------------------------------------------
     s = root.mapping("solver", required=False)

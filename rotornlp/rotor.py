@@ -8,7 +8,15 @@ Residuals ``[R_beam, R_inflow, R_trim]``:
   loads of paper eq. 12 evaluated at Gauss points of each element's productive span;
 * R_inflow: Peters-He m = 0 states in axial flow (rotornlp.aero.inflow), forced by the
   blade lift distribution (generalized forces tau_n^0);
-* R_trim: C_T/sigma - target (``ct_sigma`` trim) or theta_0 - collective (fixed collective).
+* R_trim: C_T/sigma - target (``ct_sigma`` trim), C_T/sigma - T_target / (rho pi R^2
+  (Omega R)^2 sigma) (``thrust`` trim: the thrust in N held whatever the rotor speed) or
+  theta_0 - collective (fixed collective).
+
+Rotor speed. ``operating.omega`` (rad/s) is a float, or a CasADi expression when the speed is
+an NLP variable (:meth:`ConditionModel.at_speed`): every Omega-dependent term -- the beam's
+rotating frame omega_a = Omega a3, the section velocities, the inflow normalization
+lambda Omega R and lambda_f = V/(Omega R), the tau_n^0 scale rho Omega^2 R^3, the trim
+targets and the coefficients C_T, C_P -- reads it, so the graph is exact in Omega.
 
 Aerodynamics at a Gauss point xi of element i (section velocity field of a rigid-body motion
 of the deformed element, consistent with the element-constant V and Omega):
@@ -28,6 +36,8 @@ F_M = C_T^(3/2) / (sqrt(2) C_P) (hover), eta = T V / P (axial flight).
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -86,7 +96,9 @@ class Airfoil:
 
 @dataclass
 class Operating:
-    """A flight condition. trim: 'ct_sigma' (thrust target) or 'collective' (fixed pitch)."""
+    """A flight condition. trim: 'ct_sigma' (C_T/sigma target), 'thrust' (thrust target in N,
+    ``thrust``; ``ct_sigma`` is then the same target at this omega, used for the scales and
+    the starting guess) or 'collective' (fixed pitch). omega: rad/s, float or CasADi."""
 
     name: str
     omega: float
@@ -96,6 +108,7 @@ class Operating:
     trim: str = "ct_sigma"
     ct_sigma: float | None = None
     collective: float | None = None
+    thrust: float | None = None
 
 
 @dataclass
@@ -302,12 +315,40 @@ class ConditionModel:
         a = z[self.layout.inflow]
         lambda_f = op.airspeed / (op.omega * g.radius)
         r_inflow = self.inflow.steady_residual(a, tau, lambda_f)
-        perf = self._performance_from_reaction(x)
-        if op.trim == "ct_sigma":
-            r_trim = perf["CT"] / g.solidity - op.ct_sigma
-        else:
-            r_trim = self.collective_at_reference(z, structure) - op.collective
+        r_trim = self._trim_residual(self._performance_from_reaction(x), z, structure)
         return ca.vertcat(r_beam, r_inflow, r_trim)
+
+    def _trim_residual(self, perf, z, structure: BladeStructure):
+        """R_trim (module docstring): C_T/sigma - ct_sigma, C_T/sigma - T_target/(rho pi R^2
+        (Omega R)^2 sigma), or theta(0.75R) - collective (rad)."""
+        op, g = self.operating, self.geometry
+        if op.trim == "ct_sigma":
+            return perf["CT"] / g.solidity - op.ct_sigma
+        if op.trim == "thrust":
+            return perf["CT"] / g.solidity - op.thrust * self.trim_target_factor()
+        return self.collective_at_reference(z, structure) - op.collective
+
+    def trim_target_factor(self):
+        """k in R_trim = (...) - k target: 1 for ct_sigma and collective trim, and
+        1/(rho pi R^2 (Omega R)^2 sigma) (1/N) for thrust trim (CasADi if Omega is)."""
+        op, g = self.operating, self.geometry
+        if op.trim != "thrust":
+            return 1.0
+        return 1.0 / (op.density * np.pi * g.radius**2 * (op.omega * g.radius)**2 * g.solidity)
+
+    def at_speed(self, omega) -> ConditionModel:
+        """This condition at rotor speed ``omega`` (rad/s; float or CasADi expression, e.g.
+        an NLP variable): a shallow copy sharing the mesh, beam, inflow and quadrature, whose
+        residual and performance read ``omega`` wherever Omega appears (module docstring).
+        ``scales`` and ``initial_guess`` need a numeric omega."""
+        new = copy.copy(self)
+        new.operating = dataclasses.replace(self.operating, omega=omega)
+        return new
+
+    def helical_tip_mach(self):
+        """Helical tip Mach number sqrt((Omega R)^2 + V^2) / a (CasADi if Omega is)."""
+        op, g = self.operating, self.geometry
+        return ca.sqrt((op.omega * g.radius)**2 + op.airspeed**2) / op.sound_speed
 
     def beam_with_root(self, root: str) -> Beam:
         """A Beam of this condition's mesh with another root condition (same state layout)."""
@@ -362,11 +403,7 @@ class ConditionModel:
         lambda_f = op.airspeed / (op.omega * g.radius)
         r_inflow = self.inflow.residual(z[self.layout.inflow], zdot[self.layout.inflow] / op.omega,
                                         tau, lambda_f)
-        perf = self._performance_from_reaction(x)
-        if op.trim == "ct_sigma":
-            r_trim = perf["CT"] / g.solidity - op.ct_sigma
-        else:
-            r_trim = self.collective_at_reference(z, structure) - op.collective
+        r_trim = self._trim_residual(self._performance_from_reaction(x), z, structure)
         return ca.vertcat(r_beam, r_inflow, r_trim)
 
     def collective_at_reference(self, z, structure: BladeStructure):
