@@ -933,8 +933,9 @@ class RotorProblem:
         command line does by default; the result gets a "stability" block and an unstable
         optimum the status "unstable" (its KKT certificate is kept). Without it the result
         says stability "not checked". ``enforce_stability`` (SAND only, needs ``stability``;
-        None: the problem's constraints.stability.enforce): an unstable optimum is re-solved
-        with linearized eigenvalue constraints until stable ("stability_constraint" block).
+        None: the problem's constraints.stability.enforce or an enforced frequency placement,
+        rotornlp.stability.constraint.enforced): an unstable optimum is re-solved with
+        linearized eigenvalue constraints until stable ("stability_constraint" block).
 
         ``progress``: True prints progress on stdout (Ipopt's iteration lines at print level
         5 unless ``options`` sets one, SLSQP iterations, Newton residuals), a text stream
@@ -951,20 +952,28 @@ class RotorProblem:
         if enforce_stability and (not stability or strategy != "sand"):
             raise ProblemError("enforce_stability", "goes with stability=True and the "
                                "SAND strategy")
+        from rotornlp.stability import constraint as stability_constraint
+
+        # constraints.stability.enforce (or an enforced frequency placement) unless
+        # enforce_stability says otherwise: the sequential linearized constraints, with the
+        # rows they need reserved in the NLP (stability_constraint.rows_needed)
         enforce = bool(stability and strategy == "sand" and (
-            problem.constraints.stability_enforce if enforce_stability is None
+            stability_constraint.enforced(problem) if enforce_stability is None
             else enforce_stability))
+        if any(c.rotor_speed_free for c in problem.conditions) and (strategy != "sand" or
+                                                                    enforce):
+            raise ProblemError("design.rotor_speed.free", "a free rotor speed goes with the "
+                               "SAND strategy without the stability constraint (the nested "
+                               "strategies and the stability stage work at fixed rpm)")
         if strategy != "sand":
             if warm_start is not None or start is not None or options:
                 raise ProblemError("strategy", "the nested strategies start from the "
                                    "problem's initial design (set_design_value moves it) and "
                                    "take no warm_start, start or options")
             return self._optimize_nested(strategy, progress, stability, time_limit)
-        from rotornlp.stability import constraint as stability_constraint
-
         t0 = time.perf_counter()
         counts = self.build_counts
-        sand = self.sand(stability_constraint.ROWS if enforce else 0)
+        sand = self.sand(stability_constraint.rows_needed(problem) if enforce else 0)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
@@ -1001,7 +1010,7 @@ class RotorProblem:
             opt = sand.solve(w0, options=opts)
         first_timing = opt.timing
         check = None
-        if opt.success and stability:
+        if opt.success and stability and not sand.speed_names:  # (post-check: fixed rpm)
             opt, check = stability_constraint.post_check(sand, opt, enforce,
                                                          quiet=not progress)
         if sand.linear_design_rows:
@@ -1054,6 +1063,10 @@ class RotorProblem:
         elif opt.success:
             # the interactive default skips the ~25 s eigenanalysis (stability=True runs it)
             data["stability"] = "not checked"
+            if getattr(sand, "speed_names", None):
+                data["stability"] = ("not checked: the rotor speed is a design variable (the "
+                                     "post-check works at each condition's rpm; analyse the "
+                                     "optimum at rotor_speed_rpm)")
         if opt.success:
             data["design"] = opt.design.as_dict()
             data["constraints"] = opt.constraints
@@ -1067,8 +1080,13 @@ class RotorProblem:
         if opt.success:
             model = sand.model
             props = model.blade.properties(opt.design)
-            data["conditions"] = {n: model.condition_outputs(n, opt.states[n], opt.design, props)
-                                  for n in sand.condition_names}
+            free = getattr(sand, "speed_names", ())
+            speeds = getattr(opt, "rotor_speeds", {})
+            data["conditions"] = {n: model.condition_outputs(
+                n, opt.states[n], opt.design, props, omega=speeds[n] if n in free else None)
+                for n in sand.condition_names}
+            if free:  # the optimum rotor speeds (outputs above are at these)
+                data["rotor_speed_rpm"] = {n: speeds[n] * 30.0 / np.pi for n in free}
             data["blade"] = blade_summary(model, props)
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
         else:

@@ -273,3 +273,24 @@ def test_thrust_trim_nlp_holds_the_thrust_target_and_updates_it(pinned):
     out = sand.model.condition_outputs("hover", again.states["hover"], again.design, props,
                                        omega=again.rotor_speeds["hover"])
     assert out["thrust_N"] == pytest.approx(30000.0, rel=1e-9)
+
+
+def test_api_optimum_reports_the_outputs_at_the_optimum_rpm():
+    """rotornlp.load(...).optimize() with a free hover speed: result.json gives the optimum
+    rpm and the condition outputs there (F_M equal to the objective, hover weight 1), the
+    stability post-check is not run at the file's rpm; the nested strategies refuse."""
+    import rotornlp
+
+    rp = rotornlp.load(hover_document(), FIXED + ["design.rotor_speed.free=[hover]",
+                                                  "design.rotor_speed.bounds_rpm.hover=[520, 600]"])
+    result = rp.optimize(stability=True)
+    assert result["status"] == "optimal"
+    rpm = result["rotor_speed_rpm"]["hover"]
+    assert 520.0 <= rpm <= 600.0
+    hover = result["conditions"]["hover"]
+    assert hover["rpm"] == pytest.approx(rpm, rel=1e-12)
+    assert hover["figure_of_merit"] == pytest.approx(result["objective"], rel=1e-10)
+    assert result["stability"].startswith("not checked")
+    with pytest.raises(ProblemError) as info:
+        rp.optimize(strategy="nested-fd")
+    assert info.value.path == "design.rotor_speed.free"
