@@ -1168,6 +1168,7 @@ class RotorProblem:
                                              for n, w in p.objective.weights.items())))
         for c in p.conditions:
             target = (f"C_T/sigma {c.ct_sigma:g}" if c.trim == "ct_sigma"
+                      else f"thrust {c.thrust:.0f} N" if c.trim == "thrust"
                       else f"collective {math.degrees(c.collective):g} deg")
             rows.append((f"condition {c.name}", f"{c.rpm:g} rpm, V {c.airspeed:.1f} m/s, "
                                                 f"h {c.altitude:.0f} m, {target}"))

@@ -254,10 +254,19 @@ def check_report(problem: Problem) -> str:
         target = (
             f"C_T/sigma {cond.ct_sigma:g} (T = {cond.thrust / 1e3:.2f} kN)"
             if cond.trim == "ct_sigma"
+            else f"thrust {cond.thrust / 1e3:.2f} kN held (C_T/sigma {cond.ct_sigma:.4g})"
+            if cond.trim == "thrust"
             else f"collective {math.degrees(cond.collective):g} deg"
         )
         limit = c.alpha_075_max.get(cond.name)
         alpha = f", alpha_0.75 <= {math.degrees(limit):g} deg" if limit is not None else ""
+        if cond.name in c.shaft_torque_max:
+            alpha += f", torque <= {c.shaft_torque_max[cond.name]:g} N m"
+        if cond.name in c.tip_mach_max:
+            alpha += f", tip Mach <= {c.tip_mach_max[cond.name]:g}"
+        if cond.rotor_speed_free:
+            lo, hi = (w * 30.0 / math.pi for w in cond.omega_bounds)
+            alpha += f"; rotor speed free in [{lo:g}, {hi:g}] rpm"
         add(
             f"  {cond.name}: {cond.rpm:g} rpm (Omega {cond.omega:.3f} rad/s), V "
             f"{cond.airspeed:.2f} m/s, h {cond.altitude:.0f} m, rho {cond.density:.5f} kg/m^3, "
