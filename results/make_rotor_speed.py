@@ -228,7 +228,7 @@ def markdown(data: dict) -> str:
     rule = "|" + "---|" * 12
     for trim in TRIMS:
         s = data["studies"][trim]
-        title = ("C_T/sigma held (trim: ct_sigma, the paper's condition definition)"
+        title = ("C_T/sigma held (trim: ct_sigma; the paper states its conditions as C_T/sigma)"
                  if trim == "ct_sigma" else
                  "thrust held (trim: thrust; hover 32,929 N, cruise 3,431 N)")
         lines += [f"## {title}", "", header, rule,
