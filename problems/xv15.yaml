@@ -185,6 +185,15 @@ constraints:
   tsai_wu_max: 1.0                         # DATA: Tsai-Wu at the blade root (paper) <= 1
   tsai_wu_elements: root
   stability: {enforce: false}              # paper: checked at the end (a post-check here)
+  # Frequency placement (the paper's open problem: "frequencies near integer multiples of the
+  # rotor speed"). ASSUMPTION: margin 0.1/rev, the first cantilever (collective) flap, lag and
+  # torsion modes in both conditions; reported in the stability post-check, enforced (with
+  # stability, by rotornlp.stability.constraint) only with enforce: true.
+  frequency_placement:
+    enforce: false
+    margin_per_rev: 0.1
+    modes: [flap 1, lag 1, torsion 1]     # [collective|cyclic] <flap|lag|torsion|axial> <k>
+    conditions: [hover, cruise]
   # DATA: maximum steady-state torque of the XV-15 rotor shaft, 130,000 lb-in = 14,688 N m
   # (paper, rotor-speed study). One number: every condition (or {hover: .., cruise: ..}).
   # Rotor torque Q_r = -Q M_hub.a3, the torque the rotor absorbs (rotornlp.rotor); baseline
@@ -224,6 +233,46 @@ design:
   rotor_speed:
     free: []
     bounds_rpm: {hover: [500, 650], cruise: [350, 500]}
+
+# Whirl flutter of the rotor on the XV-15 wing/pylon, airplane mode (rotornlp.stability.whirl:
+# rigid-blade gimballed rotor with the design's twist and polar inertia on three wing modes).
+# Sources as in shared/data/xv15.md, "Whirl flutter: wing, pylon and hub".
+whirl_flutter:
+  requirement_kt: 360        # DATA: paper and NASA TM X-62407: 1.2 V_dive at sea level
+  altitude_m: 0.0            # DATA: the requirement is at sea level (ICAO atmosphere)
+  # ASSUMPTION: the sweep that finds the lowest flutter speed (bisection to the tolerance);
+  # the maximum 600 kt is 1.67 x the requirement.
+  airspeed_sweep_kt: {min: 100, max: 600, step: 20, tolerance: 0.5}
+  rotor:
+    rpm: 458                 # DATA: airplane-mode rotor speed (NASA TM X-62407)
+    mass_kg: 253.55813483    # DATA: 1,118 lb for both rotors (CAMRAD II XV-15 model, Acree,
+                             # Peyran & Johnson, NASA/TP-2004-212262): 559 lb per side
+    delta3_deg: -15.0        # DATA: NASA TM X-62407
+    gimbal_frequency_per_rev: 1.02  # DATA: Kim, Shin & Kim (J. Mech. Sci. Tech. 23, 2009),
+                             # from Johnson, NASA TN D-7677 (rotating-frame gimbal flap)
+  # DATA: CAMRAD II XV-15 model (NASA/TP-2004-212262; 1999 AHS Forum), as transcribed in
+  # public code: nacelles 3,166 lb for both sides (1,583 lb per side), rigid, 91.9 in long,
+  # centred 1.35 in aft of the wing elastic axis; hub 47.3 in ahead of the elastic axis.
+  pylon:
+    nacelle_mass_kg: 718.03672171
+    nacelle_length_m: 2.33426
+    nacelle_cg_aft_of_ea_m: 0.03429
+    hub_ahead_of_ea_m: 1.20142
+  wing:
+    semispan_m: 4.902708     # DATA: rotor centreline span 32.17 ft (same source), half
+    # DATA: symmetric wing modes at 458 rpm (same source): beam 3.3 Hz, chord 6.3 Hz,
+    # torsion 8.3 Hz -- the uncoupled non-spinning frequencies with the rotor mass (the
+    # stiffness is set to give them). ASSUMPTION: tip-mass mode shapes at the hub (the wing's
+    # own mass and distributed shapes are not in the data): beam = hub heave (+Z), chord =
+    # hub fore-aft (+X) with the cantilever tip slope 3/(2 L) yawing the shaft (L = semispan),
+    # torsion = shaft pitch about +Y (the hub hub_ahead_of_ea_m ahead of the pivot);
+    # generalized masses of the rigid nacelle, m_n |T|^2 + I_n |R|^2 (no generalized_mass
+    # key). ASSUMPTION: 1 % critical viscous damping in every mode (not in the sources).
+    modes:
+      beam:    {frequency_hz: 3.3, damping_ratio: 0.01, hub_translation: [0, 0, 1]}
+      chord:   {frequency_hz: 6.3, damping_ratio: 0.01, hub_translation: [1, 0, 0],
+                shaft_rotation_per_semispan: [0, 0, -1.5]}
+      torsion: {frequency_hz: 8.3, damping_ratio: 0.01, shaft_rotation: [0, 1, 0]}
 
 solver:
   ipopt: {tol: 1.0e-10, max_iter: 500, linear_solver: mumps, print_level: 0}

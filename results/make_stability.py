@@ -37,7 +37,6 @@ from rotornlp.stability import (  # noqa: E402
 )
 from rotornlp.stability.whirl import (  # noqa: E402
     KT,
-    XV15_WHIRL_DATA,
     thrust_schedule,
     xv15_whirl_model,
 )
@@ -138,7 +137,7 @@ def plot_ply(sweep, path):
     plt.close(fig)
 
 
-def plot_whirl(rows, flutter_kt, path):
+def plot_whirl(rows, flutter_kt, path, requirement_kt=360.0):
     fig, ax = plt.subplots(figsize=(8, 5))
     branches = len(rows[0]["eigenvalues"])
     speeds = [r["airspeed_kt"] for r in rows]
@@ -148,7 +147,7 @@ def plot_whirl(rows, flutter_kt, path):
         ax.plot(speeds, zeta, label=f"{abs(lam[0].imag) / (2 * np.pi):.2f} Hz at "
                 f"{speeds[0]:.0f} kt")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.axvline(XV15_WHIRL_DATA["requirement_kt"], color="r", ls="--", label="360 kt requirement")
+    ax.axvline(requirement_kt, color="r", ls="--", label=f"{requirement_kt:.0f} kt requirement")
     if flutter_kt:
         ax.axvline(flutter_kt, color="m", ls=":", label=f"flutter {flutter_kt:.0f} kt")
     ax.set_xlabel("airspeed (kt), sea level")

@@ -200,6 +200,8 @@ SCHEMA: dict = {
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
         "stability": {"enforce": LEAF, "max_real_part": LEAF},
+        "frequency_placement": {"enforce": LEAF, "margin_per_rev": LEAF, "modes": LEAF,
+                                "conditions": LEAF},
         "shaft_torque_max_N_m": LEAF,  # a number (every condition) or {condition: N m}
         "tip_mach_max": {"*": LEAF},
     },
@@ -208,6 +210,21 @@ SCHEMA: dict = {
         "free": {name: LEAF for name in DESIGN_NAMES},
         "bounds": {g[1]: LEAF for g in DESIGN_GROUPS},
         "rotor_speed": {"free": LEAF, "bounds_rpm": {"*": LEAF}},
+    },
+    "whirl_flutter": {  # rotornlp.stability.whirl (parsed by _whirl_flutter)
+        "requirement_kt": LEAF,
+        "altitude_m": LEAF,
+        "altitude_ft": LEAF,
+        "airspeed_sweep_kt": {"min": LEAF, "max": LEAF, "step": LEAF, "tolerance": LEAF},
+        "rotor": {"rpm": LEAF, "mass_kg": LEAF, "delta3_deg": LEAF,
+                  "gimbal_frequency_per_rev": LEAF},
+        "pylon": {"nacelle_mass_kg": LEAF, "nacelle_length_m": LEAF,
+                  "nacelle_cg_aft_of_ea_m": LEAF, "hub_ahead_of_ea_m": LEAF},
+        "wing": {"semispan_m": LEAF,
+                 "modes": {"*": {"frequency_hz": LEAF, "damping_ratio": LEAF,
+                                 "hub_translation": LEAF, "shaft_rotation": LEAF,
+                                 "shaft_rotation_per_semispan": LEAF,
+                                 "generalized_mass": LEAF}}},
     },
     "solver": {
         "ipopt": {k: LEAF for k in _IPOPT_OPTIONS},
@@ -585,6 +602,79 @@ class Objective:
     weights: Mapping[str, float]
 
 
+MODE_TYPES = ("flap", "lag", "torsion", "axial")
+MODE_SYSTEMS = ("collective", "cyclic")
+
+
+@dataclass(frozen=True)
+class FrequencyPlacement:
+    """constraints.frequency_placement: keep the rotating-frame frequency of each named mode
+    at least ``margin_per_rev`` away from the nearest integer per-rev, |f/Omega - n| >=
+    margin, in each of ``conditions`` (rotornlp.stability.constraint). ``modes``: tuples
+    (system, type, order), from names "[collective|cyclic] <flap|lag|torsion|axial> <k>"
+    (system collective when omitted): the k-th mode of that type by frequency in that system
+    at the start, then followed by eigenvector correlation. ``enforce``: add the linearized
+    rows to the sequential stability constraint (else only reported)."""
+
+    enforce: bool
+    margin_per_rev: float
+    modes: tuple[tuple[str, str, int], ...]
+    conditions: tuple[str, ...]
+
+    @staticmethod
+    def mode_name(mode: tuple[str, str, int]) -> str:
+        return f"{mode[0]} {mode[1]} {mode[2]}"
+
+
+@dataclass(frozen=True)
+class WingMode:
+    """One wing/pylon mode of the whirl-flutter model, per unit modal coordinate: hub
+    translation (m, fixed frame X along the shaft toward flight, Z up) and shaft rotation
+    (rad); uncoupled non-spinning frequency (Hz, with the rotor mass), viscous damping ratio,
+    generalized mass of the support alone (kg or kg m^2; None: the rigid nacelle at the wing
+    tip, m_n |T|^2 + I_n |R|^2)."""
+
+    name: str
+    frequency_hz: float
+    damping_ratio: float
+    hub_translation: tuple[float, float, float]
+    shaft_rotation: tuple[float, float, float]
+    generalized_mass: float | None
+
+
+@dataclass(frozen=True)
+class WhirlFlutter:
+    """whirl_flutter: the wing/pylon of rotornlp.stability.whirl (SI except the speeds, kept in
+    knots as the requirement is stated). Sweep from sweep_min_kt to sweep_max_kt in steps of
+    sweep_step_kt, bisection to sweep_tolerance_kt; altitude (m) of the ICAO atmosphere."""
+
+    requirement_kt: float
+    altitude: float
+    sweep_min_kt: float
+    sweep_max_kt: float
+    sweep_step_kt: float
+    sweep_tolerance_kt: float
+    rpm: float
+    rotor_mass: float
+    delta3: float
+    gimbal_frequency_per_rev: float
+    nacelle_mass: float
+    nacelle_length: float
+    nacelle_cg_aft_of_ea: float
+    hub_ahead_of_ea: float
+    semispan: float
+    modes: tuple[WingMode, ...]
+
+    @property
+    def omega(self) -> float:
+        return self.rpm * RPM
+
+    @property
+    def nacelle_pitch_inertia(self) -> float:
+        """Rigid uniform nacelle about the wing elastic axis, m_n (L^2/12 + e^2) (kg m^2)."""
+        return self.nacelle_mass * (self.nacelle_length**2 / 12 + self.nacelle_cg_aft_of_ea**2)
+
+
 @dataclass(frozen=True)
 class Constraints:
     """Limits, SI; None = not imposed.
@@ -610,6 +700,7 @@ class Constraints:
     stability_max_real_part: float
     shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
+    frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
 
 
 @dataclass(frozen=True)
@@ -727,6 +818,7 @@ class Problem:
     constraints: Constraints | None = None
     design: Design | None = None
     solver: SolverOptions | None = None
+    whirl_flutter: WhirlFlutter | None = None  # wing/pylon data (rotornlp.stability.whirl)
 
     # -- derived -------------------------------------------------------------------------
     @property
@@ -1546,6 +1638,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
         stability_max_real_part=stab_real,
         shaft_torque_max=torque_max,
         tip_mach_max=tip_mach_max,
+        frequency_placement=_frequency_placement(k, names),
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max
@@ -1701,7 +1794,99 @@ def _validate(doc: dict, source: str | None) -> Problem:
         constraints=constraints,
         design=design,
         solver=solver,
+        whirl_flutter=_whirl_flutter(root),
     )
+
+
+def _frequency_placement(k: _Node, names: tuple[str, ...]) -> FrequencyPlacement | None:
+    """constraints.frequency_placement (FrequencyPlacement) or None when absent."""
+    if not k.has("frequency_placement"):
+        return None
+    fp = k.mapping("frequency_placement")
+    margin = fp.number("margin_per_rev", required=False, default=0.1, gt=0.0, lt=0.5)
+    raw_modes = fp.value.get("modes", ["flap 1", "lag 1", "torsion 1"])
+    path = _join(fp.path, "modes")
+    if not isinstance(raw_modes, list) or not raw_modes:
+        raise ProblemError(path, "expected a list of mode names such as 'lag 1' or "
+                                 "'cyclic flap 2'")
+    modes = []
+    for i, item in enumerate(raw_modes):
+        words = item.split() if isinstance(item, str) else []
+        if len(words) == 2:
+            words = ["collective", *words]
+        ok = (len(words) == 3 and words[0] in MODE_SYSTEMS and words[1] in MODE_TYPES
+              and words[2].isdigit() and int(words[2]) >= 1)
+        if not ok:
+            raise ProblemError(_join(path, i), "expected '[collective|cyclic] "
+                               "<flap|lag|torsion|axial> <k>' (k = 1, 2, ...), got "
+                               f"{_type_name(item)}")
+        modes.append((words[0], words[1], int(words[2])))
+    raw_cond = fp.value.get("conditions", list(names))
+    cpath = _join(fp.path, "conditions")
+    if not isinstance(raw_cond, list) or not raw_cond:
+        raise ProblemError(cpath, "expected a list of condition names")
+    for i, c in enumerate(raw_cond):
+        if c not in names:
+            raise ProblemError(_join(cpath, i), f"no condition '{c}' (conditions: "
+                               f"{', '.join(names)})")
+    return FrequencyPlacement(enforce=bool(fp.boolean("enforce", required=False, default=False)),
+                              margin_per_rev=margin, modes=tuple(dict.fromkeys(modes)),
+                              conditions=tuple(dict.fromkeys(raw_cond)))
+
+
+def _vector3(node: _Node, key: str) -> tuple[float, float, float]:
+    if not node.has(key):
+        return (0.0, 0.0, 0.0)
+    return tuple(float(v) for v in node.numbers(key, length=3))  # type: ignore[return-value]
+
+
+def _whirl_flutter(root: _Node) -> WhirlFlutter | None:
+    """whirl_flutter (WhirlFlutter) or None when absent (whirl flutter then not checked)."""
+    if not root.has("whirl_flutter"):
+        return None
+    wf = root.mapping("whirl_flutter")
+    altitude, alt_path = _suffix_choice(wf, {"altitude_m": 1.0, "altitude_ft": FOOT},
+                                        "altitude", required=False)
+    altitude = 0.0 if altitude is None else altitude
+    _atmosphere(altitude, alt_path or _join(wf.path, "altitude_m"))
+    requirement = wf.number("requirement_kt", gt=0.0, unit="kt")
+    sw = wf.mapping("airspeed_sweep_kt")
+    v_min = sw.number("min", gt=0.0, unit="kt")
+    v_max = sw.number("max", gt=v_min, unit="kt")
+    step = sw.number("step", gt=0.0, le=v_max - v_min, unit="kt")
+    tolerance = sw.number("tolerance", required=False, default=0.5, gt=0.0, le=step, unit="kt")
+    ro = wf.mapping("rotor")
+    py = wf.mapping("pylon")
+    wing = wf.mapping("wing")
+    semispan = wing.number("semispan_m", gt=0.0, unit="m")
+    modes_node = wing.mapping("modes")
+    if not isinstance(modes_node.value, dict) or not modes_node.value:
+        raise ProblemError(modes_node.path, "expected at least one wing mode")
+    modes = []
+    for name in modes_node.value:
+        m = modes_node.mapping(name)
+        translation = _vector3(m, "hub_translation")
+        rotation = np.array(_vector3(m, "shaft_rotation")) + np.array(
+            _vector3(m, "shaft_rotation_per_semispan")) / semispan
+        if not any(translation) and not np.any(rotation):
+            raise ProblemError(m.path, "the mode neither moves nor rotates the hub (give "
+                                       "hub_translation and/or shaft_rotation)")
+        modes.append(WingMode(
+            name=name, frequency_hz=m.number("frequency_hz", gt=0.0, unit="Hz"),
+            damping_ratio=m.number("damping_ratio", ge=0.0, lt=1.0),
+            hub_translation=translation, shaft_rotation=tuple(float(v) for v in rotation),
+            generalized_mass=m.number("generalized_mass", required=False, gt=0.0)))
+    return WhirlFlutter(
+        requirement_kt=requirement, altitude=altitude, sweep_min_kt=v_min, sweep_max_kt=v_max,
+        sweep_step_kt=step, sweep_tolerance_kt=tolerance,
+        rpm=ro.number("rpm", gt=0.0), rotor_mass=ro.number("mass_kg", ge=0.0, unit="kg"),
+        delta3=ro.number("delta3_deg", ge=-60.0, le=60.0, unit="deg") * DEGREE,
+        gimbal_frequency_per_rev=ro.number("gimbal_frequency_per_rev", ge=1.0, lt=2.0),
+        nacelle_mass=py.number("nacelle_mass_kg", ge=0.0, unit="kg"),
+        nacelle_length=py.number("nacelle_length_m", ge=0.0, unit="m"),
+        nacelle_cg_aft_of_ea=py.number("nacelle_cg_aft_of_ea_m", unit="m"),
+        hub_ahead_of_ea=py.number("hub_ahead_of_ea_m", unit="m"),
+        semispan=semispan, modes=tuple(modes))
 
 
 def _element_indices(node: _Node, key: str, n: int) -> tuple[int, ...]:

@@ -169,3 +169,108 @@ def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {path}:")
     assert not (tmp_path / "x").exists()
+
+
+# ---- frequency placement (constraints.frequency_placement) -----------------------------------
+def _placement_problem(margin=0.09, modes="[torsion 1]", conditions="[hover]"):
+    return load_problem(PROBLEM, overrides=[
+        "design.study=ply", "constraints.frequency_placement.enforce=true",
+        f"constraints.frequency_placement.margin_per_rev={margin}",
+        f"constraints.frequency_placement.modes={modes}",
+        f"constraints.frequency_placement.conditions={conditions}"])
+
+
+@pytest.fixture(scope="module")
+def placement(constrained):
+    """The sequential method with hover collective torsion 1 placed 0.09/rev away from an
+    integer, started from the stability-constrained ply optimum (stable, max Re -5.6e-4
+    1/s). Whirl flutter is not checked and the stability window is 1e-4 1/s (no stability
+    rows unless a mode comes within 1e-4 of the limit): the placement row alone, for speed."""
+    from rotornlp.stability.constraint import Options, StabilityConstraint
+
+    _, sand, _, _, final, _ = constrained
+    problem = _placement_problem()
+    sand.update(problem)
+    method = StabilityConstraint(sand, Options(whirl=False, window=1e-4))
+    return problem, method, method.run(final)
+
+
+def test_frequency_gradients_match_retrimmed_finite_differences(constrained, placement):
+    """d Im(lambda)/d(ply angle) of the hover collective torsion 1 and lag 1 modes at the
+    ply-only optimum (the gradient a placement row uses: the eigenvalue gradient of the
+    pencil, imaginary part, with the re-trimmed state term) against central differences of
+    re-trimmed eigenanalyses (Newton on the hover residual with its trim row at d +- h, the
+    collective system, the eigenvalue nearest the tracked one), h = 5e-4 rad. Error budget:
+    the frequencies are smooth in the ply angle (1-deg sweep: torsion 3.080, 3.081, 3.085
+    /rev and lag 1.312, 1.318, 1.320 /rev at 0, 0.9, 2 deg), curvature ~0.3 /rev per rad^2
+    -> third derivative O(1-10) rad/s per rad^3, truncation h^2 |f'''|/6 < 1e-5 rad/s per
+    rad; eigenvalue round-off ~1e-8 rad/s over 2h = 1e-5. Tolerance 1e-3 rad/s per rad
+    absolute plus 1e-4 relative."""
+    from rotornlp.stability import collective_system as build
+    from rotornlp.stability import named_mode
+
+    _, sand, _, first, _, _ = constrained
+    _, method, _ = placement
+    d0 = np.array([float(first.design.ply_angle)])
+    props = sand.model.blade.properties(first.design)
+    cm = sand.model.conditions["hover"]
+    z = np.asarray(first.states["hover"])
+    system = build(cm, z, props.structure, float(props.blade_mass))
+    mode_list = modes(system)
+    targets = [complex(m["real"], m["imag"]) for m in
+               (mode_list[named_mode(mode_list, t, 1)] for t in ("torsion", "lag"))]
+    values = method.gradient_function(("hover", "collective")).evaluate(system, targets, z, d0)
+
+    def imag(ply):
+        p = sand.model.blade.properties(replace(first.design, ply_angle=ply))
+        mass = float(p.blade_mass)
+        zz = solve_steady_condition(cm, p.structure, mass, z0=first.states["hover"])
+        lam_all = np.array([complex(m["real"], m["imag"])
+                            for m in modes(build(cm, zz, p.structure, mass))])
+        return np.array([lam_all[int(np.argmin(np.abs(lam_all - t)))].imag for t in targets])
+
+    h = 5e-4
+    central = (imag(d0[0] + h) - imag(d0[0] - h)) / (2 * h)
+    for target, (lam, grad, consistency), fd in zip(targets, values, central, strict=True):
+        assert abs(lam - target) < 1e-9 * abs(target) and consistency < 1e-8
+        assert abs(np.imag(grad[0])) > 1.0  # a real design sensitivity (rad/s per rad)
+        assert np.imag(grad[0]) == pytest.approx(fd, rel=1e-4, abs=1e-3)
+
+
+def test_placement_moves_a_mode_out_of_the_margin_with_kkt_certificate(constrained, placement):
+    """Hover collective torsion 1 at the stability-constrained ply optimum is 3.08/rev,
+    inside a 0.09/rev margin of 3/rev. With constraints.frequency_placement enforced the
+    sequential method (a placement row on the side above 3) ends at a design where a fresh
+    post-check (modes named by type and order, not the linearization) puts it >= 0.09/rev
+    away, the isolated rotor still stable, with the issue-5 KKT certificate of the last NLP
+    and the placement row active (the objective pulls the ply angle back toward the
+    unconstrained optimum): the post-check value equals the row's linearized prediction,
+    margin + 1e-3, to a second-order term (< 1e-3 /rev, a tenth of the distance the row moved
+    the mode)."""
+    from rotornlp.stability import frequency_placement_report
+    from rotornlp.stability.constraint import enforced, rows_needed
+
+    _, _, baseline, _, final, stable_info = constrained
+    problem, _, run = placement
+    assert enforced(problem) and rows_needed(problem) == ROWS + 1
+    before = frequency_placement_report(problem, stable_info["stability"])["modes"][0]
+    assert before["nearest_integer_per_rev"] == 3 and before["distance_per_rev"] < 0.09
+    assert run["status"] == "stable"
+    last = run["iterate"]
+    check = last.check
+    assert max(check[n]["max_real_part"] for n in ("hover", "cruise")) <= 0.0
+    after = check["frequency_placement"]["modes"][0]
+    assert after["name"] == "collective torsion 1" and after["satisfied"]
+    assert after["distance_per_rev"] >= 0.09 and after["frequency_per_rev"] > 3.0
+    assert run["frequency_placement"]["satisfied"]
+    assert run["frequency_placement"]["modes"][0]["mac"] > 0.99  # the same mode, tracked
+    placed = last.result
+    assert placed.status == "optimal"
+    assert within(placed.kkt, stationarity=1e-6, feasibility=1e-8, complementarity=1e-8)
+    assert placed.constraints["linear_design"]["active"]
+    assert baseline.objective < placed.objective < final.objective
+    row = next(r for r in run["history"][-1]["rows_after"] if r.get("kind") == "placement")
+    assert row["predicted"] == pytest.approx(row["target"], abs=1e-8)  # the row is active
+    assert abs(row["real_after"] - row["predicted"]) < 1e-3
+    assert -row["real_after"] == pytest.approx(after["distance_per_rev"], abs=1e-12)
+    assert before["distance_per_rev"] + 0.005 < after["distance_per_rev"]

@@ -247,3 +247,24 @@ def test_damping_sensitivity_matches_finite_differences(xv15):
         values.append(lam[int(np.argmin(np.abs(np.array(lam) - target)))])
     fd = (values[0] - values[1]) / (2 * h)
     assert abs(sens - fd) < 1e-4 * abs(fd) + 1e-6
+
+
+def test_fan_diagram_speed_change_reproduces_wright_lambda_2(uniform_blade):
+    """The fan diagram's rotor-speed change (rotornlp.stability.fan.condition_at_speed,
+    Newton continued from the state at the other speed): the uniform vacuum blade built for
+    lambda = 3, run at 2/3 of its rotor speed, is the lambda = 2 blade of Wright et al. (1982)
+    Table 1: flap 4.1373 and 22.6149 (omega sqrt(m L^4/EI)), Richardson-extrapolated from 16
+    and 32 elements, 2e-4 relative (the budget of the lambda = 3 test above)."""
+    from rotornlp.stability.fan import condition_at_speed
+
+    freqs = {}
+    for n, (cm, structure, z, _ei, span) in uniform_blade.items():
+        slow = condition_at_speed(cm, 2.0 / 3.0 * OMEGA)
+        assert slow.operating.omega == pytest.approx(2.0 / 3.0 * OMEGA, rel=1e-15)
+        z_slow = solve_steady_condition(slow, structure, MASS * span, z0=z)
+        freqs[n] = beam_frequencies(collective_system(slow, z_slow, structure, MASS * span),
+                                    "flap")[:2]
+    _, _, _, ei, span = uniform_blade[32]
+    flap = (4 * freqs[32] - freqs[16]) / 3 / np.sqrt(ei / (MASS * span**4))
+    assert flap[0] == pytest.approx(4.1373, rel=1e-4)
+    assert flap[1] == pytest.approx(22.6149, rel=2e-4)

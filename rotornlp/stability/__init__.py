@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rotornlp.stability.fan import fan_diagram
 from rotornlp.stability.linearize import (
     LinearSystem,
     collective_matrices,
@@ -31,7 +32,6 @@ from rotornlp.stability.linearize import (
 )
 from rotornlp.stability.multiblade import cyclic_matrices, cyclic_system
 from rotornlp.stability.whirl import (
-    XV15_WHIRL_DATA,
     flutter_speed,
     thrust_schedule,
     xv15_whirl_model,
@@ -40,7 +40,53 @@ from rotornlp.stability.whirl import (
 __all__ = ["LinearSystem", "collective_matrices", "collective_system", "cyclic_matrices",
            "cyclic_system", "eigenvalue_sensitivity", "least_damped", "modes", "public",
            "solve_steady_condition", "track_modes", "stability_check", "isolated_rotor_modes",
-           "whirl_flutter_check"]
+           "whirl_flutter_check", "named_mode", "frequency_placement_report", "fan_diagram"]
+
+
+def named_mode(mode_list, mode_type: str, order: int):
+    """Index in ``mode_list`` (modes() order: by frequency) of the ``order``-th oscillatory
+    mode (frequency > 0) of type ``mode_type`` -- the mode naming of frequency placement,
+    "lag 1" = the lowest-frequency lag mode; None if there are fewer."""
+    count = 0
+    for i, m in enumerate(mode_list):
+        if m["type"] == mode_type and m["frequency_per_rev"] > 1e-6:
+            count += 1
+            if count == order:
+                return i
+    return None
+
+
+def placement_entry(condition: str, spec, mode, margin: float) -> dict:
+    """One frequency-placement line: the mode's rotating-frame frequency (per rev), the
+    nearest integer n and the distance |f/Omega - n|, satisfied if >= margin."""
+    name = f"{spec[0]} {spec[1]} {spec[2]}"
+    if mode is None:
+        return {"condition": condition, "name": name, "missing": True, "satisfied": False}
+    f = float(mode["frequency_per_rev"])
+    n = int(np.round(f))
+    return {"condition": condition, "name": name, "frequency_per_rev": f,
+            "frequency_hz": mode["frequency_hz"], "real": mode["real"],
+            "nearest_integer_per_rev": n, "distance_per_rev": abs(f - n),
+            "satisfied": bool(abs(f - n) >= margin)}
+
+
+def frequency_placement_report(problem, entries: dict) -> dict | None:
+    """The ``"frequency_placement"`` block of the post-check from the modes of each condition
+    (``entries``: condition -> {"collective": modes, "cyclic": modes}); modes named by type
+    and order (:func:`named_mode`; the sequential constraint follows them by eigenvector
+    instead). None when the problem has no constraints.frequency_placement."""
+    fp = problem.constraints.frequency_placement
+    if fp is None:
+        return None
+    lines = []
+    for cond in fp.conditions:
+        for spec in fp.modes:
+            mode_list = entries[cond][spec[0]]
+            k = named_mode(mode_list, spec[1], spec[2])
+            lines.append(placement_entry(cond, spec, None if k is None else mode_list[k],
+                                         fp.margin_per_rev))
+    return {"margin_per_rev": fp.margin_per_rev, "enforced": fp.enforce, "modes": lines,
+            "satisfied": all(x["satisfied"] for x in lines)}
 
 
 def _with_placement(mode_list):
@@ -74,21 +120,29 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
                 "modes_above_limit", "max_relative_real_part_above_limit")}}}
 
 
-def whirl_flutter_check(problem, blade_props, design, analysis, data=XV15_WHIRL_DATA):
-    """Flutter speed (kt, sea level) of the design's rotor on the XV-15 wing/pylon, with the
-    thrust of the fastest axial-flight condition scaled by dynamic pressure."""
+def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
+    """Flutter speed (kt) of the design's rotor on the wing/pylon of the problem's
+    whirl_flutter block (``data``: a rotornlp.problem.WhirlFlutter instead), with the thrust
+    of the fastest axial-flight condition scaled by dynamic pressure. Without the block (or
+    an axial-flight condition) whirl flutter is not checked (stable, with a note)."""
+    data = data if data is not None else problem.whirl_flutter
+    if data is None:
+        return {"flutter_speed_kt": None, "requirement_kt": None, "stable": True,
+                "note": "no whirl_flutter block in the problem: whirl flutter not checked"}
     fast = max(problem.conditions, key=lambda c: c.airspeed)
     if fast.airspeed <= 0:
-        return {"flutter_speed_kt": None, "requirement_kt": data["requirement_kt"],
+        return {"flutter_speed_kt": None, "requirement_kt": data.requirement_kt,
                 "stable": True, "note": "no axial-flight condition: whirl flutter not checked"}
     model = xv15_whirl_model(problem, blade_props, design, data)
     thrust = analysis.conditions[fast.name].outputs["thrust_N"]
     schedule = thrust_schedule(thrust, fast.density, fast.airspeed, model.density)
-    speed, sweep = flutter_speed(model, schedule, v_max_kt=max(600.0, 1.5 * data["requirement_kt"]))
+    speed, sweep = flutter_speed(model, schedule, v_min_kt=data.sweep_min_kt,
+                                 v_max_kt=data.sweep_max_kt, step_kt=data.sweep_step_kt,
+                                 tol_kt=data.sweep_tolerance_kt)
     return {
         "flutter_speed_kt": speed,
-        "requirement_kt": data["requirement_kt"],
-        "stable": bool(speed is None or speed >= data["requirement_kt"]),
+        "requirement_kt": data.requirement_kt,
+        "stable": bool(speed is None or speed >= data.requirement_kt),
         "sweep": [{"airspeed_kt": float(v), "max_real_part": float(g)} for v, g in sweep],
         "model": "rigid-blade gimballed rotor on 3 wing modes (rotornlp.stability.whirl)",
     }
@@ -123,4 +177,7 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
         stable = stable and out["whirl_flutter"]["stable"]
     out["stable"] = bool(stable)
     out["max_real_part_limit"] = limit
+    placement = frequency_placement_report(problem, out)
+    if placement is not None:
+        out["frequency_placement"] = placement
     return out

@@ -50,6 +50,24 @@ when the required margin is deeper than it), linearized rows infeasible within t
 bounds, an Ipopt failure, or a whirl-flutter violation (the rigid-blade whirl model is only
 checked, not linearized).
 
+Frequency placement (constraints.frequency_placement, enforced with ``enforce: true``
+together with stability). Each named rotating-frame mode j of a condition ("collective lag
+1" = the lowest-frequency lag mode of the collective system, oscillatory modes only; the
+names pick the modes at the first post-check, later iterates follow each by eigenvector
+correlation, largest MAC with its shape at the previous accepted design) must keep
+|f_j/Omega - n| >= m (m = margin_per_rev, n the nearest integer at d_k). The constraint is
+linearized on the side of n where the design is, s = sign(f_j/Omega - n):
+
+    -s (f_j(d_k) + h_j^T (d - d_k))/Omega <= -s n - (m + delta_f),   h_j = d Im(lambda_j)/d d
+
+(the same eigenvalue gradient, imaginary part; delta_f = ``placement_tightening`` per rev).
+Rows are added for the named modes within m + ``placement_window`` of an integer (and those
+linearized before), ahead of the stability rows in the reserved rows. The iteration is the
+one above with "satisfied" = stable and every named mode placed, and with the largest real
+part replaced by the merit max(max Re - mu_max, 0) + sum_j Omega max(m - |f_j/Omega - n|, 0)
+(1/s) for accepting steps. A mode that must cross an integer (the nearest side is out of
+reach) is not handled: the linearization keeps it on its side.
+
 Limits (said plainly): the method is local (it finds a nearby stable design, not the best
 stable one: a stable region that the linearization does not point to is never found); the
 largest real part max_j Re(lambda_j) is non-smooth where modes cross, and a single
@@ -79,6 +97,22 @@ from rotornlp.stability.multiblade import cyclic_bilinear
 
 #: rows reserved in the SAND NLP for the linearized stability constraints
 ROWS = 6
+
+
+def enforced(problem) -> bool:
+    """Whether the problem asks for the sequential constraint method: constraints.stability
+    .enforce or constraints.frequency_placement.enforce (placement is enforced together with
+    stability)."""
+    fp = problem.constraints.frequency_placement
+    return bool(problem.constraints.stability_enforce or (fp is not None and fp.enforce))
+
+
+def rows_needed(problem) -> int:
+    """Linear design rows to reserve in the SandProblem (``linear_design_rows``): ROWS for the
+    stability rows plus one per enforced placement mode and condition."""
+    fp = problem.constraints.frequency_placement
+    extra = len(fp.modes) * len(fp.conditions) if fp is not None and fp.enforce else 0
+    return ROWS + extra
 #: relaxations theta of the row level tried in turn when a linearized problem is infeasible
 RELAXATION = (0.0, 0.5, 0.75, 0.9)
 
@@ -96,6 +130,8 @@ class Options:
     min_trust_radius: float = 1e-3
     max_trust_radius: float = 1.0
     whirl: bool = True
+    placement_window: float = 0.1  # per rev: placement modes linearized within margin + this
+    placement_tightening: float = 1e-3  # per rev
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -122,20 +158,32 @@ class Iterate:
 
 @dataclass
 class Row:
-    """One linearized mode: Re + gradient . (d - d_k) <= target."""
+    """One linearized mode: value + gradient . (d - d_k) <= level. Stability rows: value =
+    Re(lambda) (1/s), level the common target; placement rows (kind "placement"): value =
+    -s (f/Omega - n) (per rev), level ``target`` = -(margin + tightening) (module
+    docstring)."""
 
     key: tuple
     mode: dict
     real: float
-    gradient: np.ndarray  # d Re / d d (SI, free design order)
+    gradient: np.ndarray  # d value / d d (SI, free design order)
     consistency: float
     design: np.ndarray  # d_k
+    kind: str = "stability"
+    target: float | None = None
+    name: str | None = None
+    side: int = 0
+    nearest: int = 0
 
     def summary(self) -> dict:
-        return {"condition": self.key[0], "system": self.key[1], "type": self.mode["type"],
-                "frequency_per_rev": self.mode["frequency_per_rev"], "real": self.real,
-                "gradient": self.gradient.tolist(),
-                "bilinear_consistency": self.consistency}
+        out = {"condition": self.key[0], "system": self.key[1], "type": self.mode["type"],
+               "frequency_per_rev": self.mode["frequency_per_rev"], "real": self.real,
+               "gradient": self.gradient.tolist(),
+               "bilinear_consistency": self.consistency}
+        if self.kind != "stability":
+            out.update(kind=self.kind, name=self.name, target=self.target, side=self.side,
+                       nearest_integer_per_rev=self.nearest)
+        return out
 
 
 def _mac(a, b) -> float:
@@ -157,6 +205,96 @@ class StabilityConstraint:
         self.model = self.sand.model
         self.limit = self.problem.constraints.stability_max_real_part
         self._level_now = None
+        fp = self.problem.constraints.frequency_placement
+        self.placement = fp if fp is not None and fp.enforce else None
+        self._placement_shapes = {}  # (condition, spec) -> shape at the last accepted design
+
+    # ---- frequency placement -------------------------------------------------------------
+    def placed_modes(self, iterate: Iterate, remember: bool = False) -> list[dict]:
+        """The enforced placement modes at the iterate: [{condition, spec, name, key, mode,
+        frequency_per_rev, nearest, distance, side, omega, mac}], each named mode found by
+        order at the first call and by eigenvector correlation afterwards (module
+        docstring). ``remember``: store the shapes (an accepted design)."""
+        from rotornlp.stability import named_mode
+
+        if self.placement is None:
+            return []
+        out = []
+        for cond in self.placement.conditions:
+            for spec in self.placement.modes:
+                key = (cond, spec[0])
+                candidates = [m for m in iterate.systems[key][1]
+                              if m["frequency_per_rev"] > 1e-6]
+                previous = self._placement_shapes.get((cond, spec))
+                mac = None
+                if previous is None:
+                    k = named_mode(candidates, spec[1], spec[2])
+                    mode = None if k is None else candidates[k]
+                else:
+                    mode = max(candidates, key=lambda m: _mac(previous, m["shape"]))
+                    mac = _mac(previous, mode["shape"])
+                if mode is None:
+                    raise RuntimeError(f"frequency placement: no mode '{spec[1]} {spec[2]}' "
+                                       f"in the {spec[0]} system of {cond}")
+                f = float(mode["frequency_per_rev"])
+                n = int(np.round(f))
+                out.append({"condition": cond, "spec": spec, "key": key, "mode": mode,
+                            "name": f"{spec[0]} {spec[1]} {spec[2]}", "frequency_per_rev": f,
+                            "nearest": n, "distance": abs(f - n),
+                            "side": 1 if f >= n else -1,
+                            "omega": float(self.model.conditions[cond].operating.omega),
+                            "mac": mac, "type": mode["type"]})
+                if remember:
+                    self._placement_shapes[(cond, spec)] = mode["shape"]
+        return out
+
+    def placement_ok(self, iterate: Iterate) -> bool:
+        return all(p["distance"] >= self.placement.margin_per_rev
+                   for p in self.placed_modes(iterate)) if self.placement else True
+
+    def satisfied(self, iterate: Iterate) -> bool:
+        """Stable by the post-check and (if enforced) every named mode placed."""
+        return bool(iterate.check["stable"]) and self.placement_ok(iterate)
+
+    def merit(self, iterate: Iterate) -> float:
+        """Acceptance measure: the largest real part without placement; with it
+        max(max Re - mu_max, 0) + sum Omega max(m - distance, 0) (1/s)."""
+        if self.placement is None:
+            return iterate.max_real_part
+        m = self.placement.margin_per_rev
+        return max(iterate.max_real_part - self.limit, 0.0) + sum(
+            p["omega"] * max(m - p["distance"], 0.0) for p in self.placed_modes(iterate))
+
+    def placement_rows(self, iterate: Iterate, placed: list[dict] | None = None) -> list[Row]:
+        """Linearized placement rows for the named modes within margin + window of an
+        integer (module docstring)."""
+        if self.placement is None:
+            return []
+        d_k = free_vector(self.problem, iterate.result.design)
+        m = self.placement.margin_per_rev
+        rows = []
+        for p in placed if placed is not None else self.placed_modes(iterate):
+            if p["distance"] >= m + self.options.placement_window:
+                continue
+            system = iterate.systems[p["key"]][0]
+            z = iterate.analysis.conditions[p["condition"]].z
+            lam, grad, consistency = self.gradient_function(p["key"]).evaluate(
+                system, [complex(p["mode"]["real"], p["mode"]["imag"])], z, d_k)[0]
+            if abs(lam - complex(p["mode"]["real"], p["mode"]["imag"])) > 1e-6 * max(abs(lam),
+                                                                                    1):
+                raise RuntimeError(f"eigenvalue {lam} of {p['key']} not found by QZ")
+            s_side = p["side"]
+            value = -s_side * (lam.imag / p["omega"] - p["nearest"])
+            rows.append(Row(p["key"], p["mode"], float(value),
+                            -s_side * np.imag(grad) / p["omega"], consistency, d_k,
+                            kind="placement",
+                            target=-(m + self.options.placement_tightening), name=p["name"],
+                            side=s_side, nearest=p["nearest"]))
+        return rows
+
+    def placement_summary(self, iterate: Iterate) -> list[dict]:
+        return [{k: p[k] for k in ("condition", "name", "type", "frequency_per_rev", "nearest",
+                                   "distance", "mac")} for p in self.placed_modes(iterate)]
 
     def _say(self, text: str) -> None:
         if self.progress:
@@ -236,13 +374,17 @@ class StabilityConstraint:
         target = self.limit - self.options.margin
         return target + relaxation * max(iterate.max_real_part - target, 0.0)
 
-    def set_rows(self, rows: list[Row], target: float) -> None:
+    def set_rows(self, rows: list[Row], target: float, relaxation: float = 0.0) -> None:
+        """Stability rows at ``target``; placement rows at their own target, relaxed as
+        target + relaxation (value - target) when the value is above it."""
         d_scale = self.sand.d_scale
         matrix, upper, scale = [], [], []
         for row in rows:
+            level = target if row.kind == "stability" else \
+                row.target + relaxation * max(row.real - row.target, 0.0)
             norm = max(float(np.max(np.abs(row.gradient * d_scale))), 1e-12)
             matrix.append(row.gradient / norm)
-            upper.append((target - row.real + row.gradient @ row.design) / norm)
+            upper.append((level - row.real + row.gradient @ row.design) / norm)
             scale.append(norm)
         self.sand.set_linear_design_rows(
             np.array(matrix).reshape(len(rows), self.sand.n_design), upper=upper, scale=scale,
@@ -261,26 +403,27 @@ class StabilityConstraint:
     # ---- the loop ------------------------------------------------------------------------
     def run(self, result, first: Iterate | None = None) -> dict:
         """From a successful SAND result (typically the unconstrained optimum) to a stable
-        optimum or the evidence that none is reachable (module docstring). Returns
-        {"status": "stable" | "unstable", "reason", "iterate": the last accepted Iterate,
-        "history": [...], "options"}."""
+        optimum (with every enforced placement mode placed) or the evidence that none is
+        reachable (module docstring). Returns {"status": "stable" | "unstable", "reason",
+        "iterate": the last accepted Iterate, "history": [...], "options"}."""
         opt = self.options
         if self.sand.linear_design_rows < opt.max_modes:
             raise ValueError("the SandProblem needs linear_design_rows >= max_modes "
                              f"({opt.max_modes})")
         current = first or self.evaluate(result)
+        self.placed_modes(current, remember=True)
         history = [self._record(0, current, accepted=True, radius=None, rows=[])]
         self._say(f"stability iteration 0: max Re {current.max_real_part:+.5f} 1/s, "
                   f"objective {current.result.objective:.6f}")
-        if current.check["stable"]:
-            return self._finish("stable", "the optimum is stable", current, history)
-        if self._isolated_stable(current):
+        if self.satisfied(current):
+            return self._finish("stable", "the optimum is stable" + (
+                " and its frequencies are placed" if self.placement else ""), current, history)
+        if not current.check["stable"] and self._isolated_stable(current):
             return self._finish("unstable", "whirl flutter below the requirement (not "
                                 "linearized: the whirl model is only checked)", current, history)
         radius, watched, solves, relax = opt.trust_radius, [], 0, 0
         cap = np.inf  # smallest rejected trust radius at the current linearization
-        selected, watched = self.select(current, watched)
-        rows = self.linearize(current, selected)
+        rows, watched = self._rows(current, watched)
         self.set_rows(rows, self.level(current, 0.0))
         while solves < opt.max_iterations:
             solves += 1
@@ -297,10 +440,21 @@ class StabilityConstraint:
                         note = "trust region enlarged"
                     history.append(self._record(solves, None, False, radius, rows,
                                                 note=f"Ipopt {trial.return_status}: {note}"))
-                    self.set_rows(rows, self.level(current, RELAXATION[relax]))
+                    self.set_rows(rows, self.level(current, RELAXATION[relax]),
+                                  RELAXATION[relax])
+                    continue
+                if trial.status != "infeasible" and 0.5 * radius >= opt.min_trust_radius:
+                    # an Ipopt failure (iteration limit, restoration failure) on the
+                    # linearized problem: retry in a smaller trust region
+                    cap = min(cap, radius)
+                    radius *= 0.5
+                    history.append(self._record(solves, None, False, radius, rows,
+                                                note=f"Ipopt {trial.return_status}: trust "
+                                                     "region halved"))
                     continue
                 if trial.status != "infeasible":
-                    reason = f"Ipopt {trial.return_status} on the linearized problem"
+                    reason = (f"Ipopt {trial.return_status} on the linearized problem in "
+                              f"every trust region down to {radius:g}")
                 elif np.isfinite(cap):
                     reason = (f"no step within the trust region {radius:g} meets the linearized "
                               f"rows even relaxed to a {100 * (1 - RELAXATION[-1]):.0f}% "
@@ -314,10 +468,9 @@ class StabilityConstraint:
                 history.append(self._record(solves, None, False, radius, rows, note=reason))
                 return self._finish("unstable", reason, current, history)
             new = self.evaluate(trial)
-            predicted = max(r.real + r.gradient @ (free_vector(self.problem, trial.design)
-                                                   - r.design) for r in rows)
-            improved = new.max_real_part < current.max_real_part
-            accepted = improved or new.check["stable"]
+            predicted = self._predicted(rows, trial, current)
+            improved = self.merit(new) < self.merit(current)
+            accepted = improved or self.satisfied(new)
             history.append(self._record(solves, new, accepted, radius, rows,
                                         predicted=predicted, previous=current))
             self._say(f"stability iteration {solves}: max Re {new.max_real_part:+.5f} 1/s "
@@ -336,22 +489,58 @@ class StabilityConstraint:
                         "largest real part above the limit, no stable design reachable from "
                         "here by this local method", current, history)
                 continue
-            decrease, wanted = current.max_real_part - new.max_real_part, \
-                current.max_real_part - predicted
+            decrease = self.merit(current) - self.merit(new)
+            wanted = self.merit(current) - (predicted if self.placement is None else
+                                            self._predicted_merit(rows, trial, current))
             if wanted > 0 and decrease >= 0.5 * wanted:
                 radius = min(2 * radius, opt.max_trust_radius)
             current, relax, cap = new, 0, np.inf
-            if current.check["stable"]:
-                return self._finish("stable", f"stable after {solves} linearized re-solves",
+            self.placed_modes(current, remember=True)
+            if self.satisfied(current):
+                return self._finish("stable", f"stable after {solves} linearized re-solves"
+                                    + (", frequencies placed" if self.placement else ""),
                                     current, history)
-            if self._isolated_stable(current):
+            if not current.check["stable"] and self._isolated_stable(current):
                 return self._finish("unstable", "isolated rotor stable but whirl flutter "
                                     "below the requirement (not linearized)", current, history)
-            selected, watched = self.select(current, watched)
-            rows = self.linearize(current, selected)
+            rows, watched = self._rows(current, watched)
             self.set_rows(rows, self.level(current, 0.0))
         return self._finish("unstable", f"iteration limit ({opt.max_iterations} linearized "
                             "re-solves) reached without a stable post-check", current, history)
+
+    def _rows(self, iterate: Iterate, watched: list) -> tuple[list[Row], list]:
+        """Placement rows (first), then the stability rows of :meth:`select` in the rows
+        left (at most max_modes)."""
+        placement = self.placement_rows(iterate)
+        room = min(self.options.max_modes, self.sand.linear_design_rows - len(placement))
+        if room < 1:
+            raise ValueError(f"{len(placement)} placement rows leave no room for stability "
+                             f"rows in the {self.sand.linear_design_rows} reserved "
+                             "(rotornlp.stability.constraint.rows_needed)")
+        selected, watched = self.select(iterate, watched)
+        return placement + self.linearize(iterate, selected[:room]), watched[:room]
+
+    def _predicted(self, rows, trial, current) -> float:
+        """Linearized largest real part of the stability rows at the trial design (the
+        current one's when there are none)."""
+        d = free_vector(self.problem, trial.design)
+        values = [r.real + r.gradient @ (d - r.design) for r in rows if r.kind == "stability"]
+        return float(max(values)) if values else current.max_real_part
+
+    def _predicted_merit(self, rows, trial, current) -> float:
+        """:meth:`merit` with the linearized values of the rows (placement modes without a
+        row keep their current distance)."""
+        d = free_vector(self.problem, trial.design)
+        m = self.placement.margin_per_rev
+        total = max(self._predicted(rows, trial, current) - self.limit, 0.0)
+        linearized = {}
+        for r in rows:
+            if r.kind == "placement":
+                linearized[(r.key[0], r.name)] = -(r.real + r.gradient @ (d - r.design))
+        for p in self.placed_modes(current):
+            distance = linearized.get((p["condition"], p["name"]), p["distance"])
+            total += p["omega"] * max(m - distance, 0.0)
+        return float(total)
 
     def _isolated_stable(self, iterate: Iterate) -> bool:
         return all(iterate.check[name]["max_real_part"] <= self.limit
@@ -376,6 +565,8 @@ class StabilityConstraint:
                 "stable": bool(iterate.check["stable"]),
                 "kkt_scaled": res.kkt["scaled"],
             })
+            if self.placement is not None:
+                entry["frequency_placement"] = self.placement_summary(iterate)
             if predicted is not None:
                 entry["predicted_max_real_part"] = float(predicted)
             if previous is not None and rows:
@@ -390,18 +581,29 @@ class StabilityConstraint:
         for row in rows:
             candidates = iterate.systems[row.key][1]
             best = max(candidates, key=lambda m: _mac(row.mode["shape"], m["shape"]))
-            out.append({"condition": row.key[0], "system": row.key[1],
-                        "type": row.mode["type"], "real_before": row.real,
-                        "predicted": float(row.real + row.gradient @ (d_new - row.design)),
-                        "real_after": best["real"],
-                        "mac": _mac(row.mode["shape"], best["shape"])})
+            entry = {"condition": row.key[0], "system": row.key[1],
+                     "type": row.mode["type"], "real_before": row.real,
+                     "predicted": float(row.real + row.gradient @ (d_new - row.design)),
+                     "real_after": best["real"],
+                     "mac": _mac(row.mode["shape"], best["shape"])}
+            if row.kind == "placement":  # values -s (f/Omega - n) per rev, not real parts
+                entry.update(kind="placement", name=row.name, target=row.target,
+                             real_after=float(-row.side * (best["frequency_per_rev"]
+                                                           - row.nearest)))
+            out.append(entry)
         return out
 
     def _finish(self, status, reason, iterate, history) -> dict:
         self._say(f"stability: {status} ({reason})")
-        return {"status": status, "reason": reason, "iterate": iterate, "history": history,
-                "options": self.options.as_dict(),
-                "target_real_part": self.limit - self.options.margin}
+        out = {"status": status, "reason": reason, "iterate": iterate, "history": history,
+               "options": self.options.as_dict(),
+               "target_real_part": self.limit - self.options.margin}
+        if self.placement is not None:
+            out["frequency_placement"] = {
+                "margin_per_rev": self.placement.margin_per_rev,
+                "satisfied": self.placement_ok(iterate),
+                "modes": self.placement_summary(iterate)}
+        return out
 
 
 def enforce_stability(sand, result, first: Iterate | None = None, options: Options | None = None,
@@ -441,7 +643,7 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
     progress = None if quiet else (lambda text: print(text, file=sys.stderr))
     method = StabilityConstraint(sand, options, progress)
     first = method.evaluate(result)
-    if first.check["stable"] or not enforce:
+    if not enforce or method.satisfied(first):
         return result, {"stable": bool(first.check["stable"]), "stability": first.check,
                         "stability_constraint": None, "seconds": time.perf_counter() - t0}
     run = method.run(result, first)
@@ -462,6 +664,8 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
                          "design": run["iterate"].result.design.as_dict()},
         "options": run["options"], "history": _history_json(run["history"]),
     }
+    if "frequency_placement" in run:
+        block["frequency_placement"] = run["frequency_placement"]
     return final.result, {"stable": bool(final.check["stable"]), "stability": final.check,
                           "stability_constraint": block, "seconds": time.perf_counter() - t0}
 

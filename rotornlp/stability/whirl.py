@@ -288,61 +288,47 @@ def vacuum_whirl_frequencies(polar_inertia, pitch_inertia, stiffness, omega):
 
 
 # ---------------------------------------------------------------------------------------------
-# the XV-15 wing/pylon model from the published data
-XV15_WHIRL_DATA = {
-    # xv15.md, "Whirl flutter: wing, pylon and hub": CAMRAD II XV-15 model (Acree, Peyran &
-    # Johnson, NASA/TP-2004-212262; 1999 AHS Forum), as transcribed in public code
-    "wing_beam_hz": 3.3, "wing_chord_hz": 6.3, "wing_torsion_hz": 8.3,
-    "nacelle_mass_kg": 3166 * LB / 2, "nacelle_length_m": 91.9 * INCH,
-    "nacelle_cg_aft_of_ea_m": 1.35 * INCH,
-    "rotor_mass_kg": 1118 * LB / 2,
-    "hub_ahead_of_ea_m": 47.3 * INCH,
-    "semispan_m": 32.17 * FT / 2,
-    # NASA TM X-62407: delta-3 = -15 deg; Kim, Shin & Kim (2009, from Johnson TN D-7677):
-    # gimbal flap frequency 1.02/rev; 458 rpm in airplane mode
-    "delta3_deg": -15.0, "gimbal_frequency_per_rev": 1.02, "rpm": 458.0,
-    # ASSUMPTION: 1 % critical viscous damping in every wing mode (not in the sources at hand)
-    "structural_damping_ratio": 0.01,
-    "requirement_kt": 360.0,  # paper and TM X-62407: 1.2 V_D at sea level
-}
+# the wing/pylon model from the problem file's whirl_flutter block (rotornlp.problem.WhirlFlutter:
+# the XV-15 data of problems/xv15.yaml with their sources)
+def support_modes(data, rotor_mass=None, rotor_disk_inertia=0.0):
+    """SupportModes from the wing modes of ``data`` (rotornlp.problem.WhirlFlutter).
 
-
-def xv15_support_modes(data=XV15_WHIRL_DATA, rotor_mass=None, rotor_disk_inertia=0.0):
-    """Three wing modes of a cantilever semispan with the nacelle and rotor at the tip:
-    beam (hub heave, +Z), chord (hub fore-aft, +X, with the tip slope 3/(2L) yawing the shaft)
-    and torsion (pitch about Y, hub h ahead of the elastic axis). Generalized masses: the
-    nacelle as a rigid uniform bar (length, cg offset) -- the wing's own mass and the
-    distributed mode shapes are not in the data (ASSUMPTION: tip-mass modes). Stiffnesses put
-    each uncoupled non-spinning mode, rotor mass included, at its published frequency."""
-    m_n = data["nacelle_mass_kg"]
-    m_r = data["rotor_mass_kg"] if rotor_mass is None else rotor_mass
-    h = data["hub_ahead_of_ea_m"]
-    length = data["nacelle_length_m"]
-    slope = 1.5 / data["semispan_m"]
-    i_nacelle = m_n * (length**2 / 12 + data["nacelle_cg_aft_of_ea_m"] ** 2)
-    zeta = data["structural_damping_ratio"]
+    Mode j moves the hub by T_j and rotates the shaft by R_j about the pivot h =
+    data.hub_ahead_of_ea behind the hub. Generalized mass of the support alone: the given
+    one, or the rigid nacelle at the wing tip m_n |T|^2 + I_n |R|^2 (I_n = m_n (L^2/12 + e^2),
+    ASSUMPTION: tip-mass modes). The rotor's share, m_r |T + R x h e_X|^2 + I_d |R|^2, is
+    added by the model; the stiffness puts each uncoupled non-spinning mode, rotor included,
+    at its published frequency, K = (m_s + m_rotor) (2 pi f)^2, and the viscous damping is
+    2 zeta (m_s + m_rotor) (2 pi f)."""
+    m_n = data.nacelle_mass
+    m_r = data.rotor_mass if rotor_mass is None else rotor_mass
+    i_nacelle = data.nacelle_pitch_inertia
+    arm = np.array([data.hub_ahead_of_ea, 0.0, 0.0])
     out = []
-    specs = [
-        ("wing_beam", (0.0, 0.0, 1.0), (0.0, 0.0, 0.0), m_n, m_r, data["wing_beam_hz"]),
-        ("wing_chord", (1.0, 0.0, 0.0), (0.0, 0.0, -slope), m_n + i_nacelle * slope**2,
-         m_r + (m_r * h**2 + rotor_disk_inertia) * slope**2, data["wing_chord_hz"]),
-        ("wing_torsion", (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), i_nacelle,
-         m_r * h**2 + rotor_disk_inertia, data["wing_torsion_hz"]),
-    ]
-    for name, trans, rot, m_support, m_rotor, f_hz in specs:
-        w = 2 * np.pi * f_hz
+    for mode in data.modes:
+        trans = np.asarray(mode.hub_translation, dtype=float)
+        rot = np.asarray(mode.shaft_rotation, dtype=float)
+        m_support = mode.generalized_mass if mode.generalized_mass is not None else \
+            m_n * float(trans @ trans) + i_nacelle * float(rot @ rot)
+        hub = trans + np.cross(rot, arm)
+        m_rotor = m_r * float(hub @ hub) + rotor_disk_inertia * float(rot @ rot)
+        w = 2 * np.pi * mode.frequency_hz
         total = m_support + m_rotor
-        out.append(SupportMode(name, trans, rot, m_support, total * w**2,
-                               2 * zeta * total * w))
+        out.append(SupportMode(f"wing_{mode.name}", tuple(trans), tuple(rot), m_support,
+                               total * w**2, 2 * mode.damping_ratio * total * w))
     return out
 
 
-def xv15_whirl_model(problem, blade_props, design, data=XV15_WHIRL_DATA, gauss_points=2):
+def xv15_whirl_model(problem, blade_props, design, data=None, gauss_points=2):
     """WhirlModel of the problem's rotor with the design's blade (twist; mass through the
-    polar inertia J = Q I_A), on the XV-15 wing/pylon, sea level (ICAO)."""
+    polar inertia J = Q I_A), on the wing/pylon of ``data`` (default: the problem's
+    whirl_flutter block, rotornlp.problem.WhirlFlutter), ICAO atmosphere at its altitude."""
     from rotornlp.aero.atmosphere import standard_atmosphere
 
-    atm = standard_atmosphere(0.0)
+    data = data if data is not None else problem.whirl_flutter
+    if data is None:
+        raise ValueError("the problem has no whirl_flutter block")
+    atm = standard_atmosphere(data.altitude)
     edges = np.asarray(problem.element_edges, dtype=float)
     start, end = problem.aero_span
     xi, w = np.polynomial.legendre.leggauss(gauss_points)
@@ -361,19 +347,19 @@ def xv15_whirl_model(problem, blade_props, design, data=XV15_WHIRL_DATA, gauss_p
     chord = np.interp(stations / problem.radius, np.asarray(table.r_R, dtype=float),
                       np.asarray(table.values, dtype=float))
     polar = problem.blades * float(blade_props.autorotational_inertia)
-    omega = data["rpm"] * 2 * np.pi / 60
+    omega = data.rpm * 2 * np.pi / 60
     a = problem.airfoil
     rotor = Proprotor(
         blades=problem.blades, radius=problem.radius, omega=omega, stations=stations,
         weights=np.array(weights), chord=chord, twist=np.array(twist),
         lift_slope=a.lift_slope, cd0=a.cd0, polar_inertia=polar,
-        mass=data["rotor_mass_kg"], gimbal=True,
-        gimbal_frequency_per_rev=data["gimbal_frequency_per_rev"],
-        delta3=np.radians(data["delta3_deg"]), compressibility=a.compressibility,
+        mass=data.rotor_mass, gimbal=True,
+        gimbal_frequency_per_rev=data.gimbal_frequency_per_rev,
+        delta3=data.delta3, compressibility=a.compressibility,
         mach_cap=a.mach_cap,
     )
-    modes = xv15_support_modes(data, rotor_mass=rotor.mass, rotor_disk_inertia=rotor.disk_inertia)
-    return WhirlModel(rotor, modes, data["hub_ahead_of_ea_m"], atm.density,
+    modes = support_modes(data, rotor_mass=rotor.mass, rotor_disk_inertia=rotor.disk_inertia)
+    return WhirlModel(rotor, modes, data.hub_ahead_of_ea, atm.density,
                       atm.speed_of_sound)
 
 
