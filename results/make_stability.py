@@ -182,6 +182,19 @@ def markdown(result):
         wf = entry["stability"]["whirl_flutter"]
         lines += ["", f"whirl flutter speed: {wf['flutter_speed_kt']} kt "
                   f"(requirement {wf['requirement_kt']:.0f} kt, stable {wf['stable']})", ""]
+        fp = entry["stability"].get("frequency_placement")
+        if fp:
+            lines += [f"frequency placement (problem file's set, margin {fp['margin_per_rev']:g}"
+                      f"/rev, {'enforced' if fp['enforced'] else 'reported only'}): satisfied "
+                      f"{fp['satisfied']}", "",
+                      "| condition | mode | freq (/rev) | nearest n | distance (/rev) |",
+                      "|---|---|---|---|---|"]
+            for m in fp["modes"]:
+                lines.append(f"| {m['condition']} | {m['name']} | "
+                             f"{m.get('frequency_per_rev', float('nan')):.3f} | "
+                             f"{m.get('nearest_integer_per_rev')} | "
+                             f"{m.get('distance_per_rev', float('nan')):.3f} |")
+            lines.append("")
     lines += ["## Ply-angle sweep: largest real part (1/s)", "",
               "| ply (deg) | " + " | ".join(result["ply_sweep"]) + " |",
               "|---|" + "---|" * len(result["ply_sweep"])]

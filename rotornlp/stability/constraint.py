@@ -634,10 +634,16 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
     the sequential linearized constraint (needs ``sand.linear_design_rows >= max_modes``).
 
     Returns (optimum to report, info): the constrained optimum when enforcing made it
-    stable, otherwise ``result`` itself (an unstable optimum stays the reported KKT point);
-    info = {"stable", "stability" (the post-check dict of that optimum),
-    "stability_constraint" (JSON-ready: status, reason, iterations, history, the
-    unconstrained optimum's objective and largest real part) or None}."""
+    stable (and, with constraints.frequency_placement.enforce, placed), otherwise ``result``
+    itself (an unstable or unplaced optimum stays the reported KKT point); info = {"stable"
+    (stability only), "stability" (the post-check dict of that optimum, with its
+    "frequency_placement" block when the problem has one), "stability_constraint"
+    (JSON-ready: status, reason, iterations, history, the unconstrained optimum's objective
+    and largest real part, and "frequency_placement" {margin_per_rev, satisfied, modes}
+    with the tracked modes when placement is enforced) or None}. The SandProblem needs
+    ``linear_design_rows >= rows_needed(problem)`` for all the placement rows (fewer leave
+    fewer stability rows); call it with enforce = ``enforced(problem)`` (or a command-line
+    flag)."""
     t0 = time.perf_counter()
     options = options or Options()
     progress = None if quiet else (lambda text: print(text, file=sys.stderr))
