@@ -933,8 +933,9 @@ class RotorProblem:
         command line does by default; the result gets a "stability" block and an unstable
         optimum the status "unstable" (its KKT certificate is kept). Without it the result
         says stability "not checked". ``enforce_stability`` (SAND only, needs ``stability``;
-        None: the problem's constraints.stability.enforce): an unstable optimum is re-solved
-        with linearized eigenvalue constraints until stable ("stability_constraint" block).
+        None: the problem's constraints.stability.enforce or an enforced frequency placement,
+        rotornlp.stability.constraint.enforced): an unstable optimum is re-solved with
+        linearized eigenvalue constraints until stable ("stability_constraint" block).
 
         ``progress``: True prints progress on stdout (Ipopt's iteration lines at print level
         5 unless ``options`` sets one, SLSQP iterations, Newton residuals), a text stream
@@ -951,8 +952,13 @@ class RotorProblem:
         if enforce_stability and (not stability or strategy != "sand"):
             raise ProblemError("enforce_stability", "goes with stability=True and the "
                                "SAND strategy")
+        from rotornlp.stability import constraint as stability_constraint
+
+        # constraints.stability.enforce (or an enforced frequency placement) unless
+        # enforce_stability says otherwise: the sequential linearized constraints, with the
+        # rows they need reserved in the NLP (stability_constraint.rows_needed)
         enforce = bool(stability and strategy == "sand" and (
-            problem.constraints.stability_enforce if enforce_stability is None
+            stability_constraint.enforced(problem) if enforce_stability is None
             else enforce_stability))
         if any(c.rotor_speed_free for c in problem.conditions) and (strategy != "sand" or
                                                                     enforce):
@@ -965,11 +971,9 @@ class RotorProblem:
                                    "problem's initial design (set_design_value moves it) and "
                                    "take no warm_start, start or options")
             return self._optimize_nested(strategy, progress, stability, time_limit)
-        from rotornlp.stability import constraint as stability_constraint
-
         t0 = time.perf_counter()
         counts = self.build_counts
-        sand = self.sand(stability_constraint.ROWS if enforce else 0)
+        sand = self.sand(stability_constraint.rows_needed(problem) if enforce else 0)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
