@@ -67,6 +67,7 @@ from rotornlp.blade import (
     free_vector,
     ply_angle_value,
 )
+from rotornlp.errors import ProblemError
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
 
@@ -112,6 +113,33 @@ class OptimizationResult:
     timing: dict
     history: list = field(default_factory=list)
     rotor_speeds: dict = field(default_factory=dict)  # condition -> Omega (rad/s), every one
+
+
+_CONSTRAINT_PATHS = {
+    "blade_mass": "constraints.blade_mass_max_kg",
+    "autorotational_inertia": "constraints.autorotational_inertia_min_kg_m2",
+    "thin_wall_ratio": "constraints.thin_wall_ratio_max",
+    "box_inside_airfoil": "constraints.box_inside_airfoil",
+}
+
+
+def constraint_path(block_name: str) -> str:
+    """The problem-file path of the limit behind an NLP constraint block (for messages)."""
+    if block_name in _CONSTRAINT_PATHS:
+        return _CONSTRAINT_PATHS[block_name]
+    for prefix, path in (("alpha_075_", "constraints.alpha_075_max_deg."),
+                         ("tip_mach_", "constraints.tip_mach_max."),
+                         ("shaft_torque_", "constraints.shaft_torque_max_N_m"),
+                         ("tsai_wu_", "constraints.tsai_wu_max")):
+        if block_name.startswith(prefix):
+            return path + block_name[len(prefix):] if path.endswith(".") else path
+    return f"constraints ({block_name})"
+
+
+def _worst(values, block) -> float:
+    """The entry of a constant block farthest outside its bounds."""
+    excess = np.maximum(np.asarray(block.lower) - values, values - np.asarray(block.upper))
+    return float(values[int(np.argmax(excess))])
 
 
 class SandProblem:
@@ -570,8 +598,14 @@ class SandProblem:
                 v = values[offset: offset + k]
                 offset += k
                 if np.any(v < block.lower - 1e-9) or np.any(v > block.upper + 1e-9):
-                    raise ValueError(f"constraint {block.name} does not depend on the free "
-                                     f"design variables and is violated at the start")
+                    # bad input, not a solver failure: the fixed design (or a fixed rotor
+                    # speed) already breaks a limit that no free variable can change
+                    raise ProblemError(
+                        constraint_path(block.name),
+                        f"violated by the fixed design and operating point ({block.name} = "
+                        f"{_worst(v, block):.6g} against [{np.min(block.lower):g}, "
+                        f"{np.max(block.upper):g}] in NLP units) and no free design variable "
+                        f"changes it")
         if lbw is None or ubw is None:
             lbw, ubw = self.bounds()
         warm = lam_g0 is not None and lam_x0 is not None

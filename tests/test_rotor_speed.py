@@ -294,3 +294,15 @@ def test_api_optimum_reports_the_outputs_at_the_optimum_rpm():
     with pytest.raises(ProblemError) as info:
         rp.optimize(strategy="nested-fd")
     assert info.value.path == "design.rotor_speed.free"
+
+
+def test_fixed_speed_above_the_tip_mach_limit_is_bad_input_not_a_solver_failure():
+    """800 rpm fixed in hover: helical tip Mach 800 * 2 pi / 60 * 3.81 / 340.3 = 0.938 > 0.75,
+    which no free design variable can change -> one-line ProblemError naming the limit's path
+    (exit 2 in the CLI), raised before Ipopt is built or run."""
+    problem = load_problem(hover_document(), ["design.study=ply", "conditions.hover.rpm=800"])
+    sand = SandProblem(problem)
+    with pytest.raises(ProblemError) as info:
+        sand.solve(np.zeros(sand.n_w))
+    assert info.value.path == "constraints.tip_mach_max.hover"
+    assert "0.93" in info.value.one_line() and "\n" not in info.value.one_line()
