@@ -193,7 +193,7 @@ constraints:
     enforce: false
     margin_per_rev: 0.1
     modes: [flap 1, lag 1, torsion 1]     # [collective|cyclic] <flap|lag|torsion|axial> <k>
-    conditions: [hover, cruise]
+    # conditions: [hover, cruise]         # default: every condition of the problem
   # DATA: maximum steady-state torque of the XV-15 rotor shaft, 130,000 lb-in = 14,688 N m
   # (paper, rotor-speed study). One number: every condition (or {hover: .., cruise: ..}).
   # Rotor torque Q_r = -Q M_hub.a3, the torque the rotor absorbs (rotornlp.rotor); baseline
