@@ -156,6 +156,7 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
         text = "none in the sweep" if speed is None else f"{speed:.1f} kt"
         lines += ["", f"Whirl flutter speed (sea level): {text}; requirement "
                   f"{whirl['requirement_kt']:.0f} kt: {'met' if whirl['stable'] else 'NOT met'}."]
+    lines += _placement_lines(stability.get("frequency_placement"))
     block = result.get("stability_constraint")
     if block:
         unc = block["unconstrained"]
@@ -172,6 +173,26 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
             radius = "—" if h.get("trust_radius") is None else f"{h['trust_radius']:g}"
             lines.append(f"| {h['iteration']} | {'yes' if h['accepted'] else 'no'} | {ply} | "
                          f"{real} | {obj} | {radius} | {h.get('note', '')} |")
+    return lines
+
+
+def _placement_lines(placement: dict | None) -> list[str]:
+    """The frequency-placement table: each named rotating-frame mode, its frequency (per
+    rev), the nearest integer n and the distance |f/Omega - n| against the margin."""
+    if not placement:
+        return []
+    state = "enforced" if placement.get("enforced") else "reported, not enforced"
+    lines = ["", f"Frequency placement ({state}; margin {placement['margin_per_rev']:g}/rev): "
+             f"**{'met' if placement['satisfied'] else 'NOT met'}**.", "",
+             "| condition | mode | frequency (/rev) | frequency (Hz) | nearest integer | "
+             "distance (/rev) | met |", "|---|---|---|---|---|---|---|"]
+    for m in placement["modes"]:
+        if m.get("missing"):
+            lines.append(f"| {m['condition']} | {m['name']} | not found | | | | no |")
+            continue
+        lines.append(f"| {m['condition']} | {m['name']} | {m['frequency_per_rev']:.3f} | "
+                     f"{m['frequency_hz']:.3f} | {m['nearest_integer_per_rev']} | "
+                     f"{m['distance_per_rev']:.3f} | {'yes' if m['satisfied'] else 'no'} |")
     return lines
 
 

@@ -203,7 +203,17 @@ def test_nested_cli_gets_the_stability_post_check(tmp_path):
     assert result["slsqp"]["success"]
     assert result["kkt"]["scaled"]["stationarity"] <= 1e-6
     assert result["timing"]["stability_s"] > 0
-    assert "## Aeroelastic stability" in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert "## Aeroelastic stability" in report
+    # the problem file names modes for frequency placement: report.md lists every one with
+    # the distance to the nearest integer per-rev that result.json holds
+    placement = stability["frequency_placement"]
+    assert placement["modes"]
+    assert "Frequency placement (reported, not enforced" in report
+    for m in placement["modes"]:
+        assert f"| {m['condition']} | {m['name']} | {m['frequency_per_rev']:.3f} |" in report
+        assert abs(m["distance_per_rev"] - abs(m["frequency_per_rev"]
+                                               - m["nearest_integer_per_rev"])) < 1e-12
     assert (out / "elastic_twist.png").stat().st_size > 0
 
     problem = load_problem(PROBLEM, ["design.study=ply"])
