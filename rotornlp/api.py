@@ -1013,6 +1013,8 @@ class RotorProblem:
         if opt.success and stability and not sand.speed_names:  # (post-check: fixed rpm)
             opt, check = stability_constraint.post_check(sand, opt, enforce,
                                                          quiet=not progress)
+        elif opt.success and stability:
+            check = self._stability_at_rotor_speed(sand, opt)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()
         after = self.build_counts
@@ -1046,6 +1048,42 @@ class RotorProblem:
                       sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,
                       baseline=base)
 
+    def at_rotor_speed(self, rpm: Mapping[str, float]) -> RotorProblem:
+        """A copy with the rotor speed of the named conditions fixed at ``rpm`` (condition ->
+        rpm) and no free rotor speed: trim ``ct_sigma`` keeps C_T/sigma, trim ``thrust``
+        keeps the thrust (N) the original held."""
+        doc = self.document
+        for name, value in rpm.items():
+            entry = doc["conditions"][name]
+            entry.pop("omega_rad_s", None)
+            entry["rpm"] = float(value)
+            condition = self._problem.condition(name)
+            if condition.trim == "thrust":
+                entry.pop("ct_sigma", None)
+                entry["thrust_N"] = float(condition.thrust)
+        if isinstance(doc.get("design", {}).get("rotor_speed"), dict):
+            doc["design"]["rotor_speed"]["free"] = []
+        return RotorProblem(doc, self.source)
+
+    def _stability_at_rotor_speed(self, sand, opt) -> dict:
+        """The stability post-check of an optimum with free rotor speeds: the eigenanalysis
+        of the optimum design at the optimum rpm (the stability stage works at a fixed
+        speed), its steady state by Newton started from the optimum's states."""
+        from rotornlp.analysis import solve_analysis
+        from rotornlp.stability import stability_check
+
+        t0 = time.perf_counter()
+        rpm = {n: opt.rotor_speeds[n] * 30.0 / np.pi for n in sand.speed_names}
+        fixed = self.at_rotor_speed(rpm)._problem
+        model = RotorModel(fixed)
+        analysis = solve_analysis(fixed, opt.design, model, initial_states=opt.states)
+        if not analysis.converged:
+            raise RuntimeError("the optimum does not re-converge at its rotor speed")
+        result = stability_check(fixed, opt.design, model, analysis)
+        result["rotor_speed_rpm"] = rpm
+        return {"stable": bool(result["stable"]), "stability": result,
+                "stability_constraint": None, "seconds": time.perf_counter() - t0}
+
     def _finish_optimum(self, data: dict, sand, opt, base: dict, check, enforce: bool) -> None:
         """The optimum's fields of result.json (design, constraints, states, conditions,
         blade, baseline, improvement, stability) or the message of a failed solve."""
@@ -1056,6 +1094,8 @@ class RotorProblem:
             if not check["stable"]:
                 data["status"] = "unstable"
                 data["message"] = "the optimum is aeroelastically unstable (see 'stability'" + (
+                    ", computed at the optimum rotor speed)" if getattr(sand, "speed_names", ())
+                    else
                     "; no stable design reached: 'stability_constraint')" if enforce else
                     "; " + ("the SAND strategy with " if data["strategy"] != "sand" else "") +
                     "constraints.stability.enforce or --enforce-stability re-solves with "

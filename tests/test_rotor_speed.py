@@ -278,7 +278,9 @@ def test_thrust_trim_nlp_holds_the_thrust_target_and_updates_it(pinned):
 def test_api_optimum_reports_the_outputs_at_the_optimum_rpm():
     """rotornlp.load(...).optimize() with a free hover speed: result.json gives the optimum
     rpm and the condition outputs there (F_M equal to the objective, hover weight 1), the
-    stability post-check is not run at the file's rpm; the nested strategies refuse."""
+    stability post-check runs at the optimum rpm (checked against an independent route: the
+    problem file with that rpm fixed, the optimum design, Newton from the rigid-blade guess,
+    a fresh eigenanalysis); the nested strategies refuse."""
     import rotornlp
 
     rp = rotornlp.load(hover_document(), FIXED + ["design.rotor_speed.free=[hover]",
@@ -290,7 +292,23 @@ def test_api_optimum_reports_the_outputs_at_the_optimum_rpm():
     hover = result["conditions"]["hover"]
     assert hover["rpm"] == pytest.approx(rpm, rel=1e-12)
     assert hover["figure_of_merit"] == pytest.approx(result["objective"], rel=1e-10)
-    assert result["stability"].startswith("not checked")
+    stability = result["stability"]
+    assert isinstance(stability, dict), stability
+    assert stability["rotor_speed_rpm"]["hover"] == pytest.approx(rpm, rel=1e-12)
+    assert result["status"] == ("optimal" if stability["stable"] else "unstable")
+
+    from rotornlp.blade import design_from_dict
+    from rotornlp.stability import stability_check
+
+    fixed = load_problem(hover_document(), FIXED + [f"conditions.hover.rpm={rpm!r}"])
+    independent = stability_check(fixed, design_from_dict(fixed, result["design"]), whirl=False)
+    # the same equilibrium and eigenproblem by two routes: Newton converges both to 1e-10,
+    # so the eigenvalues agree far below 1e-6 1/s (Re) and 1e-6 rad/s (Im)
+    for system in ("collective", "cyclic"):
+        ours = sorted((m["real"], m["imag"]) for m in stability["hover"][system])
+        theirs = sorted((m["real"], m["imag"]) for m in independent["hover"][system])
+        assert len(ours) == len(theirs) > 0
+        assert np.allclose(ours, theirs, atol=1e-6, rtol=0)
     with pytest.raises(ProblemError) as info:
         rp.optimize(strategy="nested-fd")
     assert info.value.path == "design.rotor_speed.free"
