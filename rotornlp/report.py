@@ -156,7 +156,7 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
         text = "none in the sweep" if speed is None else f"{speed:.1f} kt"
         lines += ["", f"Whirl flutter speed (sea level): {text}; requirement "
                   f"{whirl['requirement_kt']:.0f} kt: {'met' if whirl['stable'] else 'NOT met'}."]
-    lines += _placement_lines(stability.get("frequency_placement"))
+    lines += placement_lines(stability.get("frequency_placement"))
     block = result.get("stability_constraint")
     if block:
         unc = block["unconstrained"]
@@ -176,7 +176,7 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
     return lines
 
 
-def _placement_lines(placement: dict | None) -> list[str]:
+def placement_lines(placement: dict | None) -> list[str]:
     """The frequency-placement table: each named rotating-frame mode, its frequency (per
     rev), the nearest integer n and the distance |f/Omega - n| against the margin."""
     if not placement:

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from rotornlp.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILURE, ProblemError
+from rotornlp.report import placement_lines
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,20 +42,7 @@ def markdown(problem_name: str, result: dict) -> str:
         lines.append("")
     fp = result.get("frequency_placement")
     if fp:
-        lines += ["## Frequency placement", "",
-                  f"Margin {fp['margin_per_rev']:g}/rev from the nearest integer per-rev "
-                  f"({'enforced' if fp['enforced'] else 'reported only'}); satisfied: "
-                  f"**{fp['satisfied']}**", "",
-                  "| condition | mode | freq (/rev) | nearest n | distance (/rev) | ok |",
-                  "|---|---|---|---|---|---|"]
-        for m in fp["modes"]:
-            if m.get("missing"):
-                lines.append(f"| {m['condition']} | {m['name']} | not found | | | no |")
-                continue
-            lines.append(f"| {m['condition']} | {m['name']} | {m['frequency_per_rev']:.3f} | "
-                         f"{m['nearest_integer_per_rev']} | {m['distance_per_rev']:.3f} | "
-                         f"{'yes' if m['satisfied'] else 'no'} |")
-        lines.append("")
+        lines += ["## Frequency placement", *placement_lines(fp), ""]
     wf = result.get("whirl_flutter")
     if wf:
         speed = wf["flutter_speed_kt"]
