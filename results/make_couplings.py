@@ -4,7 +4,13 @@ extension-flap / extension-lag / extension-twist-bending / fully coupled improve
 the extension-twist (CUS) reference of Table 2, and CUS with the ply angle varying per element
 and per ply (the paper's conclusion that this buys little).
 
-    python results/make_couplings.py            # -> results/couplings.{json,md}
+    python results/make_couplings.py                  # -> results/couplings.{json,md}
+    python results/make_couplings.py --stability-only # the stability stage on the stored JSON
+
+Stability stage (the paper: "imposing other constraints including strength and stability
+would decrease the improvement attainable"): the post-check of rotornlp.stability
+(isolated rotor, collective and cyclic, hover and cruise; whirl flutter) of every
+both-conditions optimum, and of the baseline and the uncoupled box.
 
 Every study: problems/xv15.yaml with ``design.study=ply`` (only the family's design angles
 free; twist, box and masses at the baseline) and ``constraints.tsai_wu_max=null``, so that,
@@ -156,6 +162,79 @@ def study(name: str, family_overrides: list[str], weights: str, base: dict) -> d
     return row
 
 
+def stability_of(overrides: list[str], ply_deg) -> dict:
+    """Post-check (rotornlp.stability.stability_check) of the design of a study: the
+    baseline blade with the study's ply angle(s) (None: the problem file's)."""
+    import dataclasses
+
+    from rotornlp.blade import baseline_design
+    from rotornlp.stability import stability_check
+
+    problem = load_problem(PROBLEM, overrides=list(overrides))
+    design = baseline_design(problem)
+    if ply_deg is not None:
+        design = dataclasses.replace(design, ply_angle=np.radians(np.asarray(ply_deg)))
+    t0 = time.perf_counter()
+    check = stability_check(problem, design)
+    return {"stable": bool(check["stable"]),
+            "max_real_part": {n: float(check[n]["max_real_part"]) for n in ("hover", "cruise")},
+            "least_damped": {n: max((m for sys_ in ("collective", "cyclic")
+                                     for m in check[n][sys_]), key=lambda m: m["real"])
+                             for n in ("hover", "cruise")},
+            "flutter_speed_kt": check["whirl_flutter"]["flutter_speed_kt"],
+            "seconds": time.perf_counter() - t0}
+
+
+def add_stability(out: dict) -> None:
+    """The stability stage: every both-conditions optimum (first start), the baseline and
+    the uncoupled box."""
+    out["stability_baseline"] = stability_of(COMMON, None)
+    out["stability_uncoupled_0deg"] = stability_of(COMMON + ["section.layup.ply_angle_deg=0.0"],
+                                                   None)
+    for row in out["studies"]:
+        if row["weights"] == "both" and not row.get("extra_start"):
+            row["stability"] = stability_of(row["overrides"], row["ply_deg"])
+            st = row["stability"]
+            print(f"{row['study']:18s} stable {st['stable']} max Re "
+                  f"{st['max_real_part']} flutter {st['flutter_speed_kt']}", flush=True)
+
+
+def stability_markdown(out: dict) -> list[str]:
+    if "stability_baseline" not in out:
+        return []
+
+    def cells(st):
+        least = st["least_damped"]
+        speed = st["flutter_speed_kt"]
+        return (f"{st['max_real_part']['hover']:+.4f} ({least['hover']['type']}) | "
+                f"{st['max_real_part']['cruise']:+.4f} ({least['cruise']['type']}) | "
+                f"{'none' if speed is None else f'{speed:.0f}'} | "
+                f"{'**yes**' if st['stable'] else 'NO'}")
+
+    lines = ["", "## Stability of the optima (both conditions)", "",
+             "Post-check of rotornlp.stability at each optimum (`--stability-only` reruns it "
+             "from the stored designs): the largest real part (1/s) of the isolated-rotor "
+             "collective and cyclic systems (cyclic in the rotating frame) with the type of "
+             "that mode, and the whirl-flutter speed (requirement 360 kt). Stable: every real "
+             "part <= 0 and whirl flutter above 360 kt. These optima were found without the "
+             "stability constraint, as the paper's coupling studies were (angle-of-attack "
+             "constraints only). The whirl-flutter model is a rigid-blade proprotor (the "
+             "design's mass and twist, rotornlp.stability.whirl), so the ply angles do not "
+             "change its flutter speed.", "",
+             "| design | ply angle(s), deg | objective | max Re hover (mode) | max Re cruise "
+             "(mode) | whirl flutter (kt) | stable |", "|---|---|---|---|---|---|---|",
+             f"| baseline (CUS 5 deg) | 5.00 | {out['baseline']['objective']:.5f} | "
+             f"{cells(out['stability_baseline'])} |",
+             f"| uncoupled box (0 deg) | 0.00 | {out['uncoupled_0deg']['objective']:.5f} | "
+             f"{cells(out['stability_uncoupled_0deg'])} |"]
+    for r in out["studies"]:
+        if "stability" in r:
+            label = r["study"] + ("" if r["vary"] == "none" else f" (vary {r['vary']})")
+            lines.append(f"| {label} | {_angles_text(r['ply_deg'])} | {r['objective']:.5f} | "
+                         f"{cells(r['stability'])} |")
+    return lines
+
+
 def _fmt(value, digits=4):
     return "—" if value is None else f"{value:.{digits}f}"
 
@@ -225,6 +304,14 @@ def markdown(rows, base, total_seconds, uncoupled) -> str:
 
 
 def main() -> int:
+    if "--stability-only" in sys.argv[1:]:
+        out = json.loads((HERE / "couplings.json").read_text())
+        add_stability(out)
+        (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
+        (HERE / "couplings.md").write_text(
+            markdown(out["studies"], out["baseline"], out["total_seconds"],
+                     out["uncoupled_0deg"]) + "\n".join(stability_markdown(out)) + "\n")
+        return 0
     t0 = time.perf_counter()
     base = baseline()
     # the uncoupled box: every ply at 0 deg (CUS 0 deg), analysis
@@ -247,8 +334,10 @@ def main() -> int:
     total = time.perf_counter() - t0
     out = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
            "studies": rows}
+    add_stability(out)
     (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
-    (HERE / "couplings.md").write_text(markdown(rows, base, total, uncoupled))
+    (HERE / "couplings.md").write_text(markdown(rows, base, total, uncoupled)
+                                       + "\n".join(stability_markdown(out)) + "\n")
     print(f"total {total:.0f} s")
     return 0
 
