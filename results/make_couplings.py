@@ -5,12 +5,14 @@ the extension-twist (CUS) reference of Table 2, and CUS with the ply angle varyi
 and per ply (the paper's conclusion that this buys little).
 
     python results/make_couplings.py                  # -> results/couplings.{json,md}
-    python results/make_couplings.py --stability-only # the stability stage on the stored JSON
+    python results/make_couplings.py --stability-only # the stability stages on the stored JSON
+    python results/make_couplings.py --stability-only --sweep-only   # only the sweep
 
 Stability stage (the paper: "imposing other constraints including strength and stability
 would decrease the improvement attainable"): the post-check of rotornlp.stability
 (isolated rotor, collective and cyclic, hover and cruise; whirl flutter) of every
-both-conditions optimum, and of the baseline and the uncoupled box.
+both-conditions optimum, and of the baseline and the uncoupled box; and a ply-angle sweep of
+the single-angle families (cus, cas_flap, cas_lag) locating their stable windows.
 
 Every study: problems/xv15.yaml with ``design.study=ply`` (only the family's design angles
 free; twist, box and masses at the baseline) and ``constraints.tsai_wu_max=null``, so that,
@@ -199,6 +201,66 @@ def add_stability(out: dict) -> None:
                   f"{st['max_real_part']} flutter {st['flutter_speed_kt']}", flush=True)
 
 
+SWEEP_FAMILIES = ("cus", "cas_flap", "cas_lag")
+SWEEP_DEG = np.arange(-45.0, 45.0 + 1e-9, 5.0)
+
+
+def stability_sweep(out: dict) -> None:
+    """Single-angle families: analysis and isolated-rotor post-check (no whirl flutter:
+    the rigid-blade whirl model does not see the ply angle) over SWEEP_DEG, both conditions,
+    the rest of the blade at the baseline. Locates the stable windows the local stability
+    constraint cannot cross and the best stable objective on this grid."""
+    import dataclasses
+
+    from rotornlp.blade import baseline_design
+    from rotornlp.model import RotorModel
+    from rotornlp.stability import stability_check
+
+    sweeps = {}
+    for family in SWEEP_FAMILIES:
+        problem = load_problem(PROBLEM, overrides=COMMON + [f"section.layup.family={family}"])
+        model = RotorModel(problem)
+        points = []
+        for angle in SWEEP_DEG:
+            design = dataclasses.replace(baseline_design(problem),
+                                         ply_angle=np.radians(np.array([angle])))
+            analysis = solve_analysis(problem, design, model)
+            check = stability_check(problem, design, model, analysis, whirl=False)
+            points.append({"ply_deg": float(angle), "objective": float(analysis.objective),
+                           "max_real_part": {n: float(check[n]["max_real_part"])
+                                             for n in ("hover", "cruise")}})
+            print(f"sweep {family:9s} {angle:+6.1f} obj {analysis.objective:.5f} max Re "
+                  f"{points[-1]['max_real_part']}", flush=True)
+        sweeps[family] = points
+    out["stability_sweep"] = sweeps
+
+
+def sweep_markdown(out: dict) -> list[str]:
+    sweeps = out.get("stability_sweep")
+    if not sweeps:
+        return []
+    lines = ["", "## Stable windows of the single-angle families (ply-angle sweep)", "",
+             f"Analysis and isolated-rotor post-check at ply angles {SWEEP_DEG[0]:g} to "
+             f"{SWEEP_DEG[-1]:g} deg in {SWEEP_DEG[1] - SWEEP_DEG[0]:g}-deg steps (the rest of "
+             "the blade at the baseline; whirl flutter not evaluated, see above). Stable: "
+             "every real part <= 0 in hover and cruise.", "",
+             "| family | stable ply angles (deg) | best stable on the grid: ply (deg), "
+             "objective | best on the grid: ply (deg), objective, max Re (1/s) |",
+             "|---|---|---|---|"]
+    for family, points in sweeps.items():
+        stable = [p for p in points if max(p["max_real_part"].values()) <= 0.0]
+        best = max(points, key=lambda p: p["objective"])
+        best_stable = max(stable, key=lambda p: p["objective"]) if stable else None
+        angles = ", ".join(f"{p['ply_deg']:g}" for p in stable) or "none"
+        lines.append(
+            f"| {family} | {angles} | "
+            + ("none" if best_stable is None else
+               f"{best_stable['ply_deg']:g}, {best_stable['objective']:.5f}")
+            + f" | {best['ply_deg']:g}, {best['objective']:.5f}, "
+            f"{max(best['max_real_part'].values()):+.4f} |")
+    return lines
+
+
 def stability_markdown(out: dict) -> list[str]:
     if "stability_baseline" not in out:
         return []
@@ -306,11 +368,14 @@ def markdown(rows, base, total_seconds, uncoupled) -> str:
 def main() -> int:
     if "--stability-only" in sys.argv[1:]:
         out = json.loads((HERE / "couplings.json").read_text())
-        add_stability(out)
+        if "--sweep-only" not in sys.argv[1:]:
+            add_stability(out)
+        stability_sweep(out)
         (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
         (HERE / "couplings.md").write_text(
             markdown(out["studies"], out["baseline"], out["total_seconds"],
-                     out["uncoupled_0deg"]) + "\n".join(stability_markdown(out)) + "\n")
+                     out["uncoupled_0deg"])
+            + "\n".join(stability_markdown(out) + sweep_markdown(out)) + "\n")
         return 0
     t0 = time.perf_counter()
     base = baseline()
@@ -335,9 +400,10 @@ def main() -> int:
     out = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
            "studies": rows}
     add_stability(out)
+    stability_sweep(out)
     (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
-    (HERE / "couplings.md").write_text(markdown(rows, base, total, uncoupled)
-                                       + "\n".join(stability_markdown(out)) + "\n")
+    (HERE / "couplings.md").write_text(markdown(rows, base, total, uncoupled) + "\n".join(
+        stability_markdown(out) + sweep_markdown(out)) + "\n")
     print(f"total {total:.0f} s")
     return 0
 
