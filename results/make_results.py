@@ -44,7 +44,7 @@ def baseline() -> dict:
     ]
     lines = ["| quantity | paper | rotornlp |", "|---|---|---|"]
     for label, paper, ours in rows:
-        lines.append(f"| {label} | {'—' if paper is None else paper} | {ours:.4f} |")
+        lines.append(f"| {label} | {'—' if paper is None else f'{paper:g}'} | {ours:.4f} |")
     return {"table": "\n".join(lines), "result": res}
 
 
