@@ -1029,7 +1029,7 @@ class RotorProblem:
             "start": how,
         }
         base = self._analysis_data(baseline)
-        self._finish_optimum(data, sand, opt, base, check, enforce)
+        self._finish_optimum(data, sand, opt, base, check, enforce, stability)
         if not opt.success:
             data["message"] = (f"Ipopt returned {opt.return_status}; the last iterate is not "
                                "an optimum and is not reported as one")
@@ -1041,6 +1041,12 @@ class RotorProblem:
             "solve_s": first_timing["solve_s"],
             "total_s": time.perf_counter() - t0,
         }
+        return self._optimum_result(data, opt, base, check)
+
+    def _optimum_result(self, data: dict, opt, base: dict, check) -> Result:
+        """The Result of an optimization (SAND or nested): result.json ``data``, the
+        design, states and SAND vectors of ``opt`` (design and states only if it succeeded),
+        the stability post-check time."""
         if check is not None:
             data["timing"]["stability_s"] = check["seconds"]
         return Result(data, opt.history, design=opt.design if opt.success else None,
@@ -1065,7 +1071,7 @@ class RotorProblem:
             doc["design"]["rotor_speed"]["free"] = []
         return RotorProblem(doc, self.source)
 
-    def _stability_at_rotor_speed(self, sand, opt) -> dict:
+    def _stability_at_rotor_speed(self, sand, opt) -> dict | None:
         """The stability post-check of an optimum with free rotor speeds: the eigenanalysis
         of the optimum design at the optimum rpm (the stability stage works at a fixed
         speed), its steady state by Newton started from the optimum's states."""
@@ -1077,14 +1083,15 @@ class RotorProblem:
         fixed = self.at_rotor_speed(rpm)._problem
         model = RotorModel(fixed)
         analysis = solve_analysis(fixed, opt.design, model, initial_states=opt.states)
-        if not analysis.converged:
-            raise RuntimeError("the optimum does not re-converge at its rotor speed")
+        if not analysis.converged:  # no steady state to linearize about: not checked
+            return None
         result = stability_check(fixed, opt.design, model, analysis)
         result["rotor_speed_rpm"] = rpm
         return {"stable": bool(result["stable"]), "stability": result,
                 "stability_constraint": None, "seconds": time.perf_counter() - t0}
 
-    def _finish_optimum(self, data: dict, sand, opt, base: dict, check, enforce: bool) -> None:
+    def _finish_optimum(self, data: dict, sand, opt, base: dict, check, enforce: bool,
+                        stability: bool = False) -> None:
         """The optimum's fields of result.json (design, constraints, states, conditions,
         blade, baseline, improvement, stability) or the message of a failed solve."""
         if check is not None:
@@ -1104,9 +1111,10 @@ class RotorProblem:
             # the interactive default skips the ~25 s eigenanalysis (stability=True runs it)
             data["stability"] = "not checked"
             if getattr(sand, "speed_names", None):
-                data["stability"] = ("not checked: the rotor speed is a design variable (the "
-                                     "post-check works at each condition's rpm; analyse the "
-                                     "optimum at rotor_speed_rpm)")
+                data["stability"] = ("not checked: the optimum design did not re-converge at "
+                                     "its rotor speed for the post-check" if stability else
+                                     "not checked: stability=False (RotorProblem.at_rotor_"
+                                     "speed(rotor_speed_rpm) gives the problem to check)")
         if opt.success:
             data["design"] = opt.design.as_dict()
             data["constraints"] = opt.constraints
@@ -1169,7 +1177,7 @@ class RotorProblem:
         }
         if time_limit is not None:
             data["time_limit_s"] = float(time_limit)
-        self._finish_optimum(data, sand, opt, base, check, False)
+        self._finish_optimum(data, sand, opt, base, check, False, stability)
         if not opt.success:
             data["message"] = (opt.message or "SLSQP did not converge") + \
                 "; the last iterate is not an optimum and is not reported as one"
@@ -1184,12 +1192,7 @@ class RotorProblem:
         data["timing"] = {"build_s": opt.timing["build_s"], "solve_s": opt.timing["solve_s"],
                           "rebuilt": {k: after[k] - counts[k] for k in after},
                           "total_s": time.perf_counter() - t0}
-        if check is not None:
-            data["timing"]["stability_s"] = check["seconds"]
-        return Result(data, opt.history, design=opt.design if opt.success else None,
-                      states=opt.states if opt.success else None,
-                      sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,
-                      baseline=base)
+        return self._optimum_result(data, opt, base, check)
 
     def _start_design(self, source: BladeDesign) -> BladeDesign:
         """The free groups of ``source``, the fixed ones of this problem's baseline."""
