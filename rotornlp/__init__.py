@@ -44,10 +44,13 @@ __version__ = "0.1.0"
 # the command-line modules stay light:
 #   rotornlp.load(path, overrides=()) -> RotorProblem   (edit by dotted path, free/fix/bound,
 #       set_study, analyze(), optimize(warm_start=...))
-#   rotornlp.Result, rotornlp.load_result(path), rotornlp.sweep(problem, params, ...)
-_API_NAMES = ("load", "load_result", "RotorProblem", "Result", "sweep", "model_key",
-              "nlp_key", "DESIGN_PATHS")
-__all__ = ["__version__", *_API_NAMES]
+#   rotornlp.Result, rotornlp.load_result(path)
+# and the sweep module (rotornlp.sweep.run_sweep(problem, params, ...): grids on Dask), which
+# is built on the API (the API does not import it).
+_API_NAMES = ("load", "load_result", "RotorProblem", "Result", "model_key", "nlp_key",
+              "DESIGN_PATHS")
+_LAZY_MODULES = ("sweep",)
+__all__ = ["__version__", *_API_NAMES, *_LAZY_MODULES]
 
 
 def __getattr__(name):
@@ -55,8 +58,12 @@ def __getattr__(name):
         from rotornlp import api
 
         return getattr(api, name)
+    if name in _LAZY_MODULES:
+        import importlib
+
+        return importlib.import_module(f"rotornlp.{name}")
     raise AttributeError(f"module 'rotornlp' has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_API_NAMES))
+    return sorted(set(globals()) | set(_API_NAMES) | set(_LAZY_MODULES))

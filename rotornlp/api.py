@@ -69,6 +69,7 @@ import yaml
 
 from rotornlp.analysis import AnalysisResult, blade_summary, solve_condition
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design, design_from_dict
+from rotornlp.check import check_report
 from rotornlp.errors import ProblemError
 from rotornlp.kkt import within
 from rotornlp.model import RotorModel
@@ -85,7 +86,7 @@ from rotornlp.problem import (
 from rotornlp.report import format_angles
 
 __all__ = ["RotorProblem", "Result", "load", "load_result", "analysis_data", "model_key",
-           "nlp_key", "DESIGN_PATHS", "STRATEGIES", "sweep"]
+           "nlp_key", "DESIGN_PATHS", "STRATEGIES"]
 
 #: Document path of the baseline value of each design group (what ``fix(value=...)`` sets).
 DESIGN_PATHS = {
@@ -576,9 +577,7 @@ class RotorProblem:
     def check_report(self) -> str:
         """The baseline blade per element and its totals against the limits, the conditions
         and the design variables: the text of ``python -m rotornlp.solve --check``
-        (rotornlp.solve.check_report); nothing is solved."""
-        from rotornlp.solve import check_report
-
+        (rotornlp.check.check_report); nothing is solved."""
         return check_report(self._problem)
 
     # ---- document --------------------------------------------------------------------------
@@ -1264,13 +1263,6 @@ def load(path_or_dict, overrides: Iterable[str] = ()) -> RotorProblem:
         raise ProblemError("", f"expected a file path or a mapping, got "
                            f"{type(path_or_dict).__name__}")
     return RotorProblem(apply_overrides(doc, overrides), source)
-
-
-def sweep(problem, params: Mapping, **options):
-    """A grid of analyses or optimizations on Dask (rotornlp.sweep.run_sweep)."""
-    from rotornlp.sweep import run_sweep
-
-    return run_sweep(problem, params, **options)
 
 
 def bench_api() -> dict:

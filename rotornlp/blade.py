@@ -23,7 +23,6 @@ import casadi as ca
 import numpy as np
 
 from rotornlp.errors import ProblemError
-from rotornlp.rotor import BladeStructure
 from rotornlp.section import blade_section_function, blade_tsai_wu_function
 from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
 
@@ -31,6 +30,19 @@ DESIGN_ORDER = ("ply_angle", "twist", "box_width", "box_height", "wall_thickness
                 "wall_thickness_vertical", "nonstructural_mass")
 
 CLASSICAL_INDEX = (0, 3, 4, 5)
+
+
+@dataclass
+class BladeStructure:
+    """Per-element structural data the condition needs (numeric or CasADi symbols).
+
+    twist: (N,) built-in twist of each element relative to the collective reference, rad.
+    compliances, masses: N 6x6 matrices (see rotornlp.beam.model.BeamProperties).
+    """
+
+    twist: object
+    compliances: list
+    masses: list
 
 
 @dataclass

@@ -47,6 +47,7 @@ from rotornlp.aero.airfoil import angle_of_attack, section_loads
 from rotornlp.aero.inflow import PetersHe
 from rotornlp.beam.kinematics import blade_section_orientation, rotation_matrix
 from rotornlp.beam.model import Beam, BeamProperties, ExternalLoads
+from rotornlp.blade import BladeStructure
 
 
 @dataclass
@@ -109,19 +110,6 @@ class Operating:
     ct_sigma: float | None = None
     collective: float | None = None
     thrust: float | None = None
-
-
-@dataclass
-class BladeStructure:
-    """Per-element structural data the condition needs (numeric or CasADi symbols).
-
-    twist: (N,) built-in twist of each element relative to the collective reference, rad.
-    compliances, masses: N 6x6 matrices (see rotornlp.beam.model.BeamProperties).
-    """
-
-    twist: object
-    compliances: list
-    masses: list
 
 
 @dataclass

@@ -12,10 +12,9 @@ import pytest
 from scipy.optimize import brentq
 
 from rotornlp.analysis import solve_analysis, solve_condition
-from rotornlp.blade import baseline_design
+from rotornlp.blade import BladeStructure, baseline_design
 from rotornlp.model import RotorModel
 from rotornlp.problem import load_problem, read_document
-from rotornlp.rotor import BladeStructure
 
 PROBLEM = "problems/xv15.yaml"
 

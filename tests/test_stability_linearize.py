@@ -21,10 +21,10 @@ import pytest
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.beam.analysis import initial_guess
-from rotornlp.blade import BladeDesign, baseline_design
+from rotornlp.blade import BladeDesign, BladeStructure, baseline_design
 from rotornlp.model import RotorModel
 from rotornlp.problem import load_problem
-from rotornlp.rotor import Airfoil, BladeStructure, ConditionModel, Operating, RotorGeometry
+from rotornlp.rotor import Airfoil, ConditionModel, Operating, RotorGeometry
 from rotornlp.stability import (
     collective_matrices,
     collective_system,

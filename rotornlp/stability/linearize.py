@@ -47,8 +47,9 @@ import numpy as np
 from rotornlp.aero.inflow import PetersHe
 from rotornlp.beam.analysis import classify_mode, eigenvalues
 from rotornlp.beam.kinematics import blade_section_orientation
+from rotornlp.blade import BladeStructure
 from rotornlp.newton import NewtonSolver
-from rotornlp.rotor import BladeStructure, ConditionModel, RotorGeometry
+from rotornlp.rotor import ConditionModel, RotorGeometry
 
 
 # ---------------------------------------------------------------------------------------------

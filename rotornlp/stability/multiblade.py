@@ -34,7 +34,8 @@ import casadi as ca
 import numpy as np
 
 from rotornlp.aero.inflow import shape_function
-from rotornlp.rotor import BladeStructure, ConditionModel
+from rotornlp.blade import BladeStructure
+from rotornlp.rotor import ConditionModel
 from rotornlp.stability.linearize import (
     LinearSystem,
     cyclic_inflow,
