@@ -132,13 +132,3 @@ class RotorModel:
         if self.problem.condition(name).metric == "figure_of_merit":
             return perf["figure_of_merit"]
         return perf["eta"]
-
-    def objective_expression(self, states: dict, blade_props):
-        """K1 F_M(hover) + K2 eta(cruise) (paper eq. 25) with the problem's weights."""
-        weights = self.problem.objective.weights
-        total = 0
-        for name in self.conditions:
-            w = float(weights.get(name, 0.0))
-            if w != 0.0:
-                total = total + w * self.metric_expression(name, states[name], blade_props)
-        return total

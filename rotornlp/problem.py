@@ -621,10 +621,6 @@ class FrequencyPlacement:
     modes: tuple[tuple[str, str, int], ...]
     conditions: tuple[str, ...]
 
-    @staticmethod
-    def mode_name(mode: tuple[str, str, int]) -> str:
-        return f"{mode[0]} {mode[1]} {mode[2]}"
-
 
 @dataclass(frozen=True)
 class WingMode:

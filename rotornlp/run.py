@@ -22,11 +22,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from rotornlp.api import RotorProblem, analysis_data, load_result
+from rotornlp.api import RotorProblem, load_result
 from rotornlp.errors import EXIT_OK, EXIT_SOLVER_FAILURE, ProblemError
-
-#: result.json of an analysis (kept under its old name; rotornlp.api.analysis_data)
-analysis_dict = analysis_data
 
 
 def _rotor(problem) -> RotorProblem:

@@ -389,11 +389,6 @@ class PetersHe:
             return value
         return np.asarray(ca.DM(value).full(), dtype=float)
 
-    def linearized_matrices(self, a_steady, lambda_f):
-        """(K, D): apparent mass and damping_matrix of the perturbation equations
-        K da* + D da = 1/2 dtau."""
-        return self.apparent_mass(), self.damping_matrix(a_steady, lambda_f)
-
     # ------------------------------------------------------------------ forcing
     def _quadrature(self, values, r, weights):
         r_col, w_col, v_col = _column(r), _column(weights), _column(values)

@@ -277,11 +277,6 @@ class Beam:
             "root_load": ca.vertcat(*root_load),
         }
 
-    def element_rotation_means(self, x):
-        """(3, N) mean Rodrigues parameters of each element (the theta_bar of C^{aB})."""
-        parts = self.unpack(x)
-        return (parts["theta"][:, :-1] + parts["theta"][:, 1:]) / 2
-
     def element_displacement_means(self, x):
         parts = self.unpack(x)
         return (parts["u"][:, :-1] + parts["u"][:, 1:]) / 2

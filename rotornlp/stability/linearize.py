@@ -80,12 +80,6 @@ def _numeric(value) -> np.ndarray:
     return np.array(ca.DM(value))
 
 
-def _drop(matrix, rows, cols):
-    keep_r = np.setdiff1d(np.arange(matrix.shape[0]), rows)
-    keep_c = np.setdiff1d(np.arange(matrix.shape[1]), cols)
-    return matrix[np.ix_(keep_r, keep_c)]
-
-
 def collective_matrices(cm: ConditionModel, z, structure: BladeStructure):
     """(A, B) of the collective system, unscaled, trim row and collective column removed.
     ``z`` and ``structure`` may be numeric or CasADi symbols (then SX matrices return)."""

@@ -372,12 +372,6 @@ def thrust_schedule(reference_thrust, reference_density, reference_airspeed, den
     return thrust
 
 
-def flutter_sweep(model: WhirlModel, thrust_of_airspeed, airspeeds_kt):
-    """Eigenvalues along an airspeed sweep: list of (V_kt, eigenvalues sorted by real part)."""
-    return [(float(v), model.eigenvalues(v * KT, thrust_of_airspeed(v * KT)))
-            for v in airspeeds_kt]
-
-
 def flutter_speed(model: WhirlModel, thrust_of_airspeed, v_min_kt=100.0, v_max_kt=600.0,
                   step_kt=20.0, tol_kt=0.5):
     """Lowest airspeed (kt) at which an eigenvalue crosses into Re > 0 (sweep, then
