@@ -71,6 +71,7 @@ from rotornlp.analysis import AnalysisResult, blade_summary, solve_condition
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design, design_from_dict
 from rotornlp.check import check_report
 from rotornlp.errors import ProblemError
+from rotornlp.jsonio import jsonable
 from rotornlp.kkt import within
 from rotornlp.model import RotorModel
 from rotornlp.problem import (
@@ -171,22 +172,6 @@ def nlp_key(problem) -> tuple:
 # ---------------------------------------------------------------------------------------------
 # small helpers
 # ---------------------------------------------------------------------------------------------
-def _jsonable(value):
-    """JSON-safe copy: numpy to Python, non-finite floats to None (as result.json)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (float, np.floating)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
-
-
 def _group_names(names) -> list[str]:
     out = []
     for name in names:
@@ -209,7 +194,7 @@ class Result:
 
     def __init__(self, data: dict, history: list | None = None, *, design=None, states=None,
                  sand_vectors=None, nlp_key=None, baseline=None):
-        self.data = _jsonable(data)
+        self.data = jsonable(data)
         self.history = list(history or [])
         self._design = design
         self._states = states
@@ -707,7 +692,7 @@ class RotorProblem:
     def _value_into(self, doc: dict, name: str, value) -> None:
         if isinstance(value, Result):
             value = value._need("design")[RESULT_DESIGN_KEYS[name]]
-        value = _jsonable(value)
+        value = jsonable(value)
         if name == "twist":
             values = np.atleast_1d(np.asarray(value, dtype=float))
             problem = self._problem
@@ -751,7 +736,7 @@ class RotorProblem:
                 upper = old.get("upper") if upper is None else upper
             else:
                 raise ProblemError(path, "give both lower and upper (no bounds in the file)")
-        lower, upper = _jsonable(lower), _jsonable(upper)
+        lower, upper = jsonable(lower), jsonable(upper)
         if isinstance(lower, list) or isinstance(upper, list):
             set_path(doc, path, {"lower": lower, "upper": upper})
         else:

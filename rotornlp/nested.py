@@ -78,6 +78,7 @@ from scipy.optimize import minimize
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.blade import BladeDesign
+from rotornlp.jsonio import jsonable
 from rotornlp.kkt import certificate
 from rotornlp.nlp import SandProblem
 
@@ -589,10 +590,6 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def _finite(value):
-    return float(value) if value is not None and math.isfinite(value) else None
-
-
 def bench_case(strategy: str, study: str, time_limit: float | None = None,
                problem_path: str = BENCH_PROBLEM) -> dict:
     """One benchmark case, meant to run in a fresh process (see ``benchmark_nested``):
@@ -633,8 +630,8 @@ def bench_case(strategy: str, study: str, time_limit: float | None = None,
                    kkt_stationarity=result.kkt["scaled"]["stationarity"],
                    ply_angle=float(result.design.ply_angle),
                    best_feasible_objective=(result.best_feasible or {}).get("objective"),
-                   history=[[offset + h["seconds"], _finite(h["objective"]),
-                             _finite(h["max_violation"])] for h in result.history])
+                   history=[[offset + h["seconds"], jsonable(h["objective"]),
+                             jsonable(h["max_violation"])] for h in result.history])
     out["wall_s"] = time.perf_counter() - t0
     out["peak_rss_mb"] = _peak_rss_mb()
     out["rss_after_imports_mb"] = rss_imports

@@ -10,7 +10,7 @@ import json
 import os
 from pathlib import Path
 
-import numpy as np
+from rotornlp.jsonio import jsonable
 
 PAPER_BASELINE = {"figure_of_merit": 0.7419, "eta": 0.8213,
                   "tip_elastic_twist_deg": {"hover": 2.8, "cruise": 2.2}}
@@ -32,26 +32,10 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _clean(value):
-    """JSON-safe: numpy to Python, non-finite floats to None."""
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _clean(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if np.isfinite(v) else None
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    return value
-
-
 def write_result(out_dir: Path, result: dict) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "result.json"
-    _atomic_write(path, json.dumps(_clean(result), indent=2))
+    _atomic_write(path, json.dumps(jsonable(result), indent=2))
     return path
 
 

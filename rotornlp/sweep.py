@@ -53,6 +53,7 @@ import numpy as np
 import yaml
 
 from rotornlp.errors import EXIT_BAD_INPUT, EXIT_OK, EXIT_SOLVER_FAILURE, ProblemError
+from rotornlp.jsonio import jsonable
 from rotornlp.problem import apply_overrides, load_problem, read_document, set_path
 
 OK_STATUSES = ("converged", "optimal")
@@ -362,20 +363,10 @@ def write_outputs(result: SweepResult, out_dir) -> list[Path]:
     os.replace(tmp, csv_path)
     json_path = out / "sweep.json"
     tmp = json_path.with_name(json_path.name + ".tmp")
-    tmp.write_text(json.dumps(_finite({"settings": result.settings, "timing": result.timing,
-                                       "rows": result.rows}), indent=2))
+    tmp.write_text(json.dumps(jsonable({"settings": result.settings, "timing": result.timing,
+                                        "rows": result.rows}), indent=2))
     os.replace(tmp, json_path)
     return [csv_path, json_path, plot_sweep(result, out / "sweep.png")]
-
-
-def _finite(value):
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def plot_sweep(result: SweepResult, path) -> Path:
