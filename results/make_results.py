@@ -1,6 +1,10 @@
 """Regenerate the tables and plots of results/ (see results/README.md).
 
     python results/make_results.py            # baseline, ply sweep, SAND studies
+    python results/make_results.py --tables   # only baseline.md's tables, from the JSON/md
+
+baseline.md is prose around two tables this script writes between its ``<!-- begin NAME``
+and ``<!-- end NAME -->`` lines (the baseline beside the paper, the ply sweep).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from rotornlp.aero.atmosphere import FT, KT  # noqa: E402
 from rotornlp.analysis import solve_analysis  # noqa: E402
 from rotornlp.nlp import SandProblem  # noqa: E402
 from rotornlp.problem import load_problem  # noqa: E402
@@ -25,11 +30,18 @@ PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 
 
 def baseline() -> dict:
-    res = solve_analysis(load_problem(PROBLEM))
+    problem = load_problem(PROBLEM)
+    res = solve_analysis(problem)
     h, c = res.conditions["hover"].outputs, res.conditions["cruise"].outputs
+
+    def where(name):
+        cond = problem.condition(name)
+        return (f"{name}, C_T/sigma {cond.ct_sigma:.3g}, {cond.rpm:g} rpm, "
+                f"{cond.airspeed / KT:.0f} kt, {cond.altitude / FT:,.0f} ft")
+
     rows = [
-        ("figure of merit F_M (hover)", 0.7419, h["figure_of_merit"]),
-        ("axial efficiency eta (cruise)", 0.8213, c["eta"]),
+        (f"figure of merit F_M ({where('hover')})", 0.7419, h["figure_of_merit"]),
+        (f"axial efficiency eta ({where('cruise')})", 0.8213, c["eta"]),
         ("objective 0.5 F_M + 0.5 eta", 0.5 * (0.7419 + 0.8213), res.objective),
         ("tip elastic twist, hover (deg)", 2.8, h["tip_elastic_twist_deg"]),
         ("tip elastic twist, cruise (deg)", 2.2, c["tip_elastic_twist_deg"]),
@@ -44,7 +56,8 @@ def baseline() -> dict:
     ]
     lines = ["| quantity | paper | rotornlp |", "|---|---|---|"]
     for label, paper, ours in rows:
-        lines.append(f"| {label} | {'—' if paper is None else f'{paper:g}'} | {ours:.4f} |")
+        value = f"{ours:.1f}" if abs(ours) >= 100 else f"{ours:.4f}"
+        lines.append(f"| {label} | {'—' if paper is None else f'{paper:g}'} | {value} |")
     return {"table": "\n".join(lines), "result": res}
 
 
@@ -64,6 +77,30 @@ def ply_sweep(angles) -> list[dict]:
     return out
 
 
+def ply_sweep_table(sweep: list[dict]) -> str:
+    """The ply sweep of ply_sweep.json as a markdown table (every angle of the sweep)."""
+    rows = [r for r in sweep if r["converged"]]
+    head = "| ply (deg) | " + " | ".join(f"{r['ply_deg']:g}" for r in rows) + " |"
+    lines = [head, "|---|" + "---|" * len(rows)]
+    for key, label, fmt in (("F_M", "F_M", "{:.4f}"), ("eta", "eta", "{:.4f}"),
+                            ("twist_hover", "tip elastic twist hover (deg)", "{:.2f}"),
+                            ("twist_cruise", "tip elastic twist cruise (deg)", "{:.2f}")):
+        lines.append(f"| {label} | " + " | ".join(fmt.format(r[key]) for r in rows) + " |")
+    failed = [f"{r['ply_deg']:g}" for r in sweep if not r["converged"]]
+    if failed:
+        lines.append(f"\nNot converged: {', '.join(failed)} deg.")
+    return "\n".join(lines)
+
+
+def write_block(path: Path, name: str, text: str) -> None:
+    """Replace the lines between ``<!-- begin NAME ... -->`` and ``<!-- end NAME -->`` of a
+    hand-written page by ``text`` (the page's prose stays; its tables come from JSON)."""
+    lines = path.read_text().splitlines()
+    begin = next(i for i, line in enumerate(lines) if line.startswith(f"<!-- begin {name}"))
+    end = next(i for i, line in enumerate(lines) if line == f"<!-- end {name} -->")
+    path.write_text("\n".join(lines[: begin + 1] + text.splitlines() + lines[end:]) + "\n")
+
+
 def sand_study(overrides) -> dict:
     problem = load_problem(PROBLEM, overrides=overrides)
     t0 = time.perf_counter()
@@ -72,6 +109,7 @@ def sand_study(overrides) -> dict:
     res = sand.solve(w0)
     elapsed = time.perf_counter() - t0
     row = {"overrides": overrides, "status": res.status, "objective": res.objective,
+           "weights": {n: float(w) for n, w in problem.objective.weights.items()},
            "baseline_objective": base.objective, "iterations": res.iterations,
            "seconds": elapsed, "kkt": res.kkt["scaled"],
            "ply_deg": float(np.degrees(res.design.ply_angle))}
@@ -87,12 +125,39 @@ def sand_study(overrides) -> dict:
     return row
 
 
+def weighted_objective(weights: dict, metrics: dict) -> float:
+    """J = sum_c w_c metric_c (paper eq. 25: K1 F_M(hover) + K2 eta(cruise)), the objective
+    that rotornlp.nlp maximizes, for given weights and condition metrics."""
+    return float(sum(float(w) * metrics[name] for name, w in weights.items() if w))
+
+
+def improvement_percent(objective: float, baseline_objective: float) -> float:
+    """100 (J / J_0 - 1): the optimum against the XV-15 baseline design's value J_0 of the
+    SAME objective (same weights): a hover-only optimum against the baseline F_M, a
+    cruise-only one against the baseline eta, an S2 start against the XV-15 baseline (not
+    against its own starting design, which ``baseline_objective`` holds)."""
+    return 100.0 * (objective / baseline_objective - 1.0)
+
+
+def tables_from_json() -> None:
+    """baseline.md's tables from baseline_table.md and ply_sweep.json, nothing solved."""
+    page = HERE / "baseline.md"
+    write_block(page, "baseline_table", (HERE / "baseline_table.md").read_text().strip())
+    write_block(page, "ply_sweep_table",
+                ply_sweep_table(json.loads((HERE / "ply_sweep.json").read_text())))
+
+
 def main() -> int:
+    if sys.argv[1:] == ["--tables"]:
+        tables_from_json()
+        return 0
     HERE.mkdir(exist_ok=True)
     b = baseline()
     (HERE / "baseline_table.md").write_text(b["table"] + "\n")
     sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
     (HERE / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
+    write_block(HERE / "baseline.md", "baseline_table", b["table"])
+    write_block(HERE / "baseline.md", "ply_sweep_table", ply_sweep_table(sweep))
     ok = [r for r in sweep if r["converged"]]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].plot([r["ply_deg"] for r in ok], [r["F_M"] for r in ok], "-o", label="F_M hover")
@@ -122,9 +187,11 @@ def main() -> int:
     s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
     rows["ply_twist_S2"] = sand_study(["design.study=ply_twist"] + s2)
     rows["all_73_S2"] = sand_study(["design.study=all"] + s2)
-    reference = rows["ply_both"]["baseline_objective"]
+    metrics = {name: c.outputs["metric"] for name, c in b["result"].conditions.items()}
     for r in rows.values():
-        r["improvement_vs_baseline_percent"] = 100.0 * (r["objective"] / reference - 1.0)
+        r["xv15_baseline_objective"] = weighted_objective(r["weights"], metrics)
+        r["improvement_vs_baseline_percent"] = improvement_percent(
+            r["objective"], r["xv15_baseline_objective"])
     (HERE / "sand_studies.json").write_text(json.dumps(rows, indent=2))
     print(b["table"])
     for name, r in rows.items():
