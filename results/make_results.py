@@ -1,15 +1,17 @@
 """Regenerate the tables and plots of results/ (see results/README.md).
 
     python results/make_results.py            # baseline, ply sweep, SAND studies
-    python results/make_results.py --tables   # only baseline.md's tables, from the JSON/md
+    python results/make_results.py --tables   # only the markdown blocks, from the JSON/md
 
-baseline.md is prose around two tables this script writes between its ``<!-- begin NAME``
-and ``<!-- end NAME -->`` lines (the baseline beside the paper, the ply sweep).
+baseline.md and paper_comparison.md are prose around blocks this script writes between their
+``<!-- begin NAME`` and ``<!-- end NAME -->`` lines: baseline.md's baseline and ply-sweep
+tables, paper_comparison.md's KKT bounds of the SAND studies.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -139,12 +141,34 @@ def improvement_percent(objective: float, baseline_objective: float) -> float:
     return 100.0 * (objective / baseline_objective - 1.0)
 
 
+def _bound(value: float) -> str:
+    """``value`` rounded UP to two significant digits (so that '<= bound' holds)."""
+    if value <= 0.0:
+        return "0"
+    step = 10.0 ** (math.floor(math.log10(value)) - 1)
+    return f"{math.ceil(value / step) * step:.2g}"
+
+
+def kkt_bounds(rows: dict) -> str:
+    """The largest scaled KKT residuals over the optima of sand_studies.json."""
+    worst = {key: max(r["kkt"][key] for r in rows.values())
+             for key in ("stationarity", "primal_infeasibility", "complementarity")}
+    statuses = sorted({r["status"] for r in rows.values()})
+    return (f"over the {len(rows)} optima of `sand_studies.json` (status "
+            f"{', '.join(statuses)}): scaled stationarity <= {_bound(worst['stationarity'])}, "
+            f"primal infeasibility <= {_bound(worst['primal_infeasibility'])}, "
+            f"complementarity <= {_bound(worst['complementarity'])}.")
+
+
 def tables_from_json() -> None:
-    """baseline.md's tables from baseline_table.md and ply_sweep.json, nothing solved."""
+    """baseline.md's tables from baseline_table.md and ply_sweep.json, and the KKT bounds of
+    paper_comparison.md from sand_studies.json; nothing solved."""
     page = HERE / "baseline.md"
     write_block(page, "baseline_table", (HERE / "baseline_table.md").read_text().strip())
     write_block(page, "ply_sweep_table",
                 ply_sweep_table(json.loads((HERE / "ply_sweep.json").read_text())))
+    write_block(HERE / "paper_comparison.md", "kkt_bounds",
+                kkt_bounds(json.loads((HERE / "sand_studies.json").read_text())))
 
 
 def main() -> int:
@@ -193,6 +217,7 @@ def main() -> int:
         r["improvement_vs_baseline_percent"] = improvement_percent(
             r["objective"], r["xv15_baseline_objective"])
     (HERE / "sand_studies.json").write_text(json.dumps(rows, indent=2))
+    write_block(HERE / "paper_comparison.md", "kkt_bounds", kkt_bounds(rows))
     print(b["table"])
     for name, r in rows.items():
         print(name, r["status"], f"{r['objective']:.5f}", f"ply {r['ply_deg']:.2f}",
