@@ -74,6 +74,12 @@ def _verdict(ok: bool) -> str:
 def check_report(problem: Problem) -> str:
     """The ``--check`` text: baseline blade per element and totals against the limits."""
     sections = baseline_sections(problem)
+    return "\n".join(_element_lines(problem, sections) + _total_lines(problem, sections)
+                     + _condition_lines(problem))
+
+
+def _element_lines(problem: Problem, sections: list[dict]) -> list[str]:
+    """The rotor line and the per-element table of the baseline blade."""
     n = problem.n_elements
     radius = problem.radius
     lines = []
@@ -118,7 +124,14 @@ def check_report(problem: Problem) -> str:
         )
     add("m_box: box walls only; m: box + nonstructural + fixed distributed mass")
     add("")
+    return lines
 
+
+def _total_lines(problem: Problem, sections: list[dict]) -> list[str]:
+    """Blade mass and inertia, box-in-airfoil margin and thin-wall ratio against the limits."""
+    lines = []
+    add = lines.append
+    mass_per_length = np.array([float(sec["mass"]["mass_per_length"]) for sec in sections])
     c = problem.constraints
     mass = problem.blade_mass(mass_per_length)
     inertia = problem.autorotational_inertia(mass_per_length)
@@ -170,7 +183,14 @@ def check_report(problem: Problem) -> str:
             f"{c.thin_wall_ratio_max:g}: {_verdict(np.max(ratios) <= c.thin_wall_ratio_max)}"
         )
     add("")
-    add("conditions")
+    return lines
+
+
+def _condition_lines(problem: Problem) -> list[str]:
+    """Each condition with its trim target, metric, weight and limits; the free variables."""
+    c = problem.constraints
+    lines = ["conditions"]
+    add = lines.append
     for cond in problem.conditions:
         target = (
             f"C_T/sigma {cond.ct_sigma:g} (T = {cond.thrust / 1e3:.2f} kN)"
@@ -200,4 +220,4 @@ def check_report(problem: Problem) -> str:
         f"design: study {problem.design.study}, {problem.n_design} free variables"
         + (f" ({', '.join(free)})" if free else "")
     )
-    return "\n".join(lines)
+    return lines
