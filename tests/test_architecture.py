@@ -8,7 +8,8 @@ importing module's package. ``from rotornlp.stability import constraint`` is an 
 module ``rotornlp.stability.constraint``; ``from rotornlp.stability import stability_check``
 one to the package ``rotornlp.stability`` (its ``__init__``). Importing ``a.b.c`` from outside
 ``a.b`` also runs ``a/b/__init__.py``: an edge to ``a.b`` as well (not to the root package,
-whose ``__init__`` imports the API lazily on attribute access).
+whose ``__init__`` imports the API lazily on attribute access). ``importlib.import_module``
+with a literal name counts too (a computed name cannot be followed).
 
 Nodes are modules (one file each), the finest grain at which Python can deadlock or half-
 initialize a module, so the cycle check sees every real cycle, also one inside a package.
@@ -99,6 +100,10 @@ def _imports(name: str):
             for alias in node.names:
                 sub = f"{module}.{alias.name}"
                 yield node.lineno, sub if sub in MODULES else module
+        elif (isinstance(node, ast.Call) and node.args
+              and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)
+              and getattr(node.func, "attr", getattr(node.func, "id", None)) == "import_module"):
+            yield node.lineno, node.args[0].value  # importlib.import_module("rotornlp.x")
 
 
 def _edges() -> list[tuple[str, int, str]]:
@@ -149,11 +154,14 @@ def test_every_import_resolves_to_a_module():
 def test_every_module_has_a_layer():
     for name in MODULES:
         _group(name)
+    stale = [entry for _, entries in LAYERS for entry in entries
+             if entry.removesuffix(".*") not in MODULES]
+    assert not stale, f"LAYERS names modules that do not exist: {stale}"
 
 
-def test_imports_go_down_the_layers():
+def _layer_violations(edges) -> list[str]:
     wrong = []
-    for importer, line, target in _edges():
+    for importer, line, target in edges:
         if target not in MODULES:
             continue
         (low, group), (high, target_group) = _group(importer), _group(target)
@@ -162,7 +170,24 @@ def test_imports_go_down_the_layers():
                          f"imports {target} (layer {LAYERS[high][0]!r}): "
                          + ("a module may not import another of its own layer"
                             if high == low else "a lower layer may not import a higher one"))
+    return wrong
+
+
+def test_imports_go_down_the_layers():
+    wrong = _layer_violations(_edges())
     assert not wrong, "\n".join(wrong)
+
+
+def test_the_layer_check_refuses_an_upward_import():
+    """The checker itself: the import this issue removed (blade -> rotor) and one inside a
+    layer are refused; rotor -> blade, and a stage importing its own package, are not."""
+    wrong = _layer_violations([("rotornlp.blade", 26, "rotornlp.rotor"),
+                               ("rotornlp.nlp", 1, "rotornlp.stability.constraint")])
+    assert len(wrong) == 2
+    assert wrong[0].startswith("rotornlp/blade.py:26: rotornlp.blade (layer 'blade') imports "
+                               "rotornlp.rotor (layer 'rotor')")
+    assert _layer_violations([("rotornlp.rotor", 1, "rotornlp.blade"),
+                              ("rotornlp.section.fe", 1, "rotornlp.section")]) == []
 
 
 def _cycles(edges) -> list[list[str]]:
