@@ -248,3 +248,19 @@ def test_the_cycle_finder_finds_a_cycle():
     assert _cycles([(a, 1, b), (b, 2, a)]) == [sorted([a, b])]
     assert _cycles([(c, 1, c)]) == [[c]]
     assert _cycles([(a, 1, b), (b, 2, c)]) == []
+
+
+def test_rotornlp_sweep_is_the_sweep_module():
+    """``rotornlp.sweep`` used to be a function of rotornlp.api until the module
+    rotornlp.sweep was first imported, and the module from then on; now it is always the
+    module (imported on first access, in a fresh interpreter so nothing imported it before),
+    and the API does not import it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, rotornlp; m = rotornlp.sweep; "
+            "assert m is sys.modules['rotornlp.sweep'], m; assert callable(m.run_sweep); "
+            "import rotornlp.api as api; assert not hasattr(api, 'sweep')")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=PACKAGE_DIR.parent)
+    assert run.returncode == 0, run.stderr
