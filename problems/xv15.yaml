@@ -60,10 +60,90 @@ blade:
 # graph stays differentiable (the brief of the aero stage); the XV-15 helical tip Mach numbers
 # are 0.66 (hover) and 0.77 (cruise), well below it.
 airfoil:
+  # thin_airfoil: the paper's model (eq. 12, 27) with lift_slope and cd0 below;
+  # section_data: smooth c_l, c_d, c_m of the five XV-15 sections (rotornlp.aero.sections,
+  # coefficients below); c81: C81 tables (airfoil.c81.tables).
+  model: thin_airfoil
   lift_slope: 5.2            # per rad, incompressible
   cd0: 0.008
   compressibility: true
   mach_cap: 0.95
+  # Section coefficients (rotornlp.aero.sections.SectionCoefficients; angles in deg, slopes
+  # per rad). Sources per block; the stations and t/c are DATA (blade.thickness_ratio).
+  section_data:
+    # BEGIN tools/fit_airfoils.py (regenerate: python tools/fit_airfoils.py; do not edit by hand)
+    defaults:   # ASSUMPTION (tools/fit_airfoils.py docstring: Mach trend of
+                # c_l,max, Korn kappa 0.87, flat-plate post-stall, stall blend)
+      cl_max_mach_half: 0.55
+      cl_max_high_mach_ratio: 0.4
+      cd_separation: 0.1
+      cd90: 2
+      cm_separated: 0.5
+      korn_kappa: 0.87
+      separation_angle_deg: 20
+      separation_width_deg: 2
+    sections:
+      # 64-935: ASSUMPTION: extrapolated from 64-118 by 64-series trends
+      "64-935":
+        r_R: 0.09
+        t_c: 0.35
+        lift_slope: 6.5836
+        alpha0_deg: -6.6608
+        cl_max: 1.3108
+        cl_min: -0.8016
+        cd_min: 0.01878
+        alpha_cd_min_deg: -6.5807
+        cd_alpha2: 0.09995
+        cm0: -0.1883
+      # 64-528: ASSUMPTION: extrapolated from 64-118 by 64-series trends
+      "64-528":
+        r_R: 0.17
+        t_c: 0.28
+        lift_slope: 6.5836
+        alpha0_deg: -3.7004
+        cl_max: 1.4275
+        cl_min: -0.9038
+        cd_min: 0.01393
+        alpha_cd_min_deg: -3.6204
+        cd_alpha2: 0.09995
+        cm0: -0.1046
+      # 64-118: ASSUMPTION: NeuralFoil xlarge fit (a section tool standing in for test data), Re 2.8e+06, transition 5 % c; c_l,max DATA Abbott & von Doenhoff
+      "64-118":
+        r_R: 0.51
+        t_c: 0.18
+        lift_slope: 6.5836
+        alpha0_deg: -0.7116
+        cl_max: 1.6268
+        cl_min: -1.5039
+        cd_min: 0.01028
+        alpha_cd_min_deg: -0.6315
+        cd_alpha2: 0.09995
+        cm0: -0.0212
+      # 64-(1.5)12: ASSUMPTION: NeuralFoil xlarge fit (a section tool standing in for test data), Re 4.39e+06, transition 5 % c; c_l,max DATA Abbott & von Doenhoff
+      "64-(1.5)12":
+        r_R: 0.8
+        t_c: 0.12
+        lift_slope: 6.5438
+        alpha0_deg: -1.1182
+        cl_max: 1.6282
+        cl_min: -1.4451
+        cd_min: 0.00817
+        alpha_cd_min_deg: -0.7225
+        cd_alpha2: 0.10258
+        cm0: -0.0312
+      # 64-208: ASSUMPTION: NeuralFoil xlarge fit (a section tool standing in for test data), Re 5.49e+06, transition 5 % c; c_l,max DATA Abbott & von Doenhoff
+      "64-208":
+        r_R: 1
+        t_c: 0.08
+        lift_slope: 6.4256
+        alpha0_deg: -1.5265
+        cl_max: 1.0552
+        cl_min: -0.8522
+        cd_min: 0.00715
+        alpha_cd_min_deg: -0.4724
+        cd_alpha2: 0.15980
+        cm0: -0.0416
+    # END tools/fit_airfoils.py
 
 # DATA: AS4/3501-6 moduli, Poisson ratios and density from the paper (Pa, kg/m^3).
 # strength: the paper gives none; these are the World-Wide Failure Exercise lamina strengths

@@ -10,6 +10,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from rotornlp.aero.c81 import C81Set
+from rotornlp.aero.sections import SectionSet
 from rotornlp.beam.kinematics import rotation_vector_from_parameters
 from rotornlp.blade import BladeDesign, BladeModel
 from rotornlp.rotor import Airfoil, ConditionModel, Operating, RotorGeometry
@@ -31,6 +33,23 @@ def rotor_geometry(problem) -> RotorGeometry:
         chord=chord,
         reference_chord=problem.reference_chord,
     )
+
+
+def rotor_airfoil(problem) -> Airfoil:
+    """The condition-side Airfoil of a problem: the model and its data (sections blended by
+    the blade's thickness-ratio table, or the C81 tables)."""
+    a = problem.airfoil
+    sections = tables = None
+    if a.model == "section_data":
+        t = problem.thickness_ratio_table
+        sections = SectionSet(tuple(a.sections), tuple(np.asarray(t.r_R, dtype=float)),
+                              tuple(np.asarray(t.values, dtype=float)))
+    if a.model == "c81":
+        t = problem.thickness_ratio_table
+        tables = C81Set(tuple(a.c81_tables), tuple(np.asarray(t.r_R, dtype=float)),
+                        tuple(np.asarray(t.values, dtype=float)))
+    return Airfoil(a.lift_slope, a.cd0, a.compressibility, a.mach_cap, model=a.model,
+                   sections=sections, tables=tables)
 
 
 def operating(condition) -> Operating:
@@ -61,8 +80,7 @@ class RotorModel:
         self.problem = problem
         self.blade = BladeModel(problem)
         self.geometry = rotor_geometry(problem)
-        a = problem.airfoil
-        self.airfoil = Airfoil(a.lift_slope, a.cd0, a.compressibility, a.mach_cap)
+        self.airfoil = rotor_airfoil(problem)
         self.conditions = {
             c.name: ConditionModel(self.geometry, self.airfoil, operating(c),
                                    inflow_states=problem.inflow.radial_states,

@@ -98,6 +98,29 @@ LAYUP_FAMILIES = (*FAMILY_LAYUPS, "explicit")
 METRICS = ("figure_of_merit", "axial_efficiency")
 TRIM_MODES = ("ct_sigma", "thrust", "collective")
 SECTION_MODELS = ("thin_wall", "fe")
+AIRFOIL_MODELS = ("thin_airfoil", "section_data", "c81")
+# airfoil.section_data keys (rotornlp.aero.sections.SectionCoefficients; *_deg -> rad) and
+# their ranges
+SECTION_KEYS = {
+    "r_R": {"ge": 0.0, "le": 1.0},
+    "t_c": {"gt": 0.0, "le": 0.5},
+    "lift_slope": {"gt": 2.0, "le": 8.0, "unit": "per rad"},
+    "alpha0_deg": {"ge": -15.0, "le": 15.0, "unit": "deg"},
+    "cl_max": {"gt": 0.2, "le": 3.0},
+    "cl_min": {"ge": -3.0, "lt": -0.1},
+    "cl_max_mach_half": {"gt": 0.1, "le": 2.0},
+    "cl_max_high_mach_ratio": {"gt": 0.0, "le": 1.0},
+    "cd_min": {"gt": 0.0, "lt": 0.1},
+    "alpha_cd_min_deg": {"ge": -15.0, "le": 15.0, "unit": "deg"},
+    "cd_alpha2": {"ge": 0.0, "le": 10.0, "unit": "per rad^2"},
+    "cd_separation": {"ge": 0.0, "le": 10.0},
+    "cd90": {"gt": 0.5, "le": 3.0},
+    "cm0": {"ge": -0.5, "le": 0.5},
+    "cm_separated": {"ge": 0.0, "le": 2.0},
+    "korn_kappa": {"gt": 0.5, "le": 1.1},
+    "separation_angle_deg": {"ge": 10.0, "le": 60.0, "unit": "deg"},
+    "separation_width_deg": {"gt": 0.5, "le": 20.0, "unit": "deg"},
+}
 FE_MESHES = ("crude", "refined")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
 
@@ -140,7 +163,16 @@ SCHEMA: dict = {
         "thickness_ratio": {"r_R": LEAF, "t_c": LEAF},
         "twist": {"r_R": LEAF, "deg": LEAF},
     },
-    "airfoil": {"lift_slope": LEAF, "cd0": LEAF, "compressibility": LEAF, "mach_cap": LEAF},
+    "airfoil": {
+        "model": LEAF,
+        "lift_slope": LEAF,
+        "cd0": LEAF,
+        "compressibility": LEAF,
+        "mach_cap": LEAF,
+        "section_data": {"defaults": {k: LEAF for k in SECTION_KEYS},
+                         "sections": {"*": {k: LEAF for k in SECTION_KEYS}}},
+        "c81": {"tables": ListOf({"t_c": LEAF, "file": LEAF})},
+    },
     "material": {
         "name": LEAF,
         **{k: LEAF for k in ("E1", "E2", "E3", "G12", "G13", "G23", "nu12", "nu13", "nu23")},
@@ -509,13 +541,20 @@ class Layup:
 
 @dataclass(frozen=True)
 class Airfoil:
-    """Thin-airfoil model: lift_slope (1/rad, incompressible), cd0, eq. 27 correction on/off,
-    mach_cap: the local Mach number is capped (smoothly, by the aero stage) at this value."""
+    """Section aerodynamics. model: thin_airfoil (paper eq. 12/27: lift_slope, 1/rad
+    incompressible, and cd0), section_data (``sections``: SectionCoefficients of
+    rotornlp.aero.sections, blended by thickness ratio) or c81 (``c81_tables``: tuple of
+    (t_c, C81Table)). compressibility: eq. 27 correction (and every Mach effect) on/off;
+    mach_cap: the local Mach number is capped (smoothly, by the aero stage) at this value.
+    lift_slope and cd0 are read for every model (starting guess, whirl-flutter check)."""
 
     lift_slope: float
     cd0: float
     compressibility: bool
     mach_cap: float
+    model: str = "thin_airfoil"
+    sections: tuple = ()
+    c81_tables: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -1426,6 +1465,66 @@ def _bounds(node: _Node, key: str, factor: float, size: int) -> tuple[np.ndarray
     return lower, upper
 
 
+def _airfoil(a: _Node, source: str | None) -> Airfoil:
+    """The airfoil block (Airfoil): the model, its data, one-line errors naming the path."""
+    model = a.choice("model", AIRFOIL_MODELS, required=False, default="thin_airfoil")
+    sections, tables = (), ()
+    if model == "section_data":
+        sections = _section_data(a.mapping("section_data"))
+    if model == "c81":
+        from rotornlp.aero.c81 import read_c81
+
+        base = Path(source).parent if source else Path.cwd()
+        t = a.mapping("c81")
+        raw = t.value.get("tables") if isinstance(t.value, dict) else None
+        if not isinstance(raw, list) or not raw:
+            raise ProblemError(_join(t.path, "tables"), "expected a list of {t_c, file}")
+        items = []
+        for i, item in enumerate(raw):
+            node = _Node(item, _join(_join(t.path, "tables"), i))
+            file = base / node.text("file")
+            if not file.is_file():
+                raise ProblemError(_join(node.path, "file"), f"no such file: {file}")
+            items.append((node.number("t_c", gt=0.0, le=0.5), read_c81(file)))
+        tables = tuple(sorted(items, key=lambda x: x[0]))
+    return Airfoil(
+        lift_slope=a.number("lift_slope", gt=0.0, le=8.0, unit="per rad"),
+        cd0=a.number("cd0", ge=0.0, lt=0.1),
+        compressibility=a.boolean("compressibility", required=False, default=True),
+        mach_cap=a.number("mach_cap", required=False, default=0.95, gt=0.0, lt=1.0),
+        model=model,
+        sections=sections,
+        c81_tables=tables,
+    )
+
+
+def _section_data(node: _Node) -> tuple:
+    """airfoil.section_data: {defaults: {key: v}, sections: {name: {key: v}}} ->
+    SectionCoefficients (each key from the section, else the defaults; all required)."""
+    from rotornlp.aero.sections import SectionCoefficients
+
+    defaults = node.mapping("defaults", required=False)
+    named = node.mapping("sections")
+    if not isinstance(named.value, dict) or len(named.value) < 1:
+        raise ProblemError(named.path, "expected a mapping of section names to coefficients")
+    out = []
+    for name in named.value:
+        sec = named.mapping(name)
+        values = {}
+        for key, limits in SECTION_KEYS.items():
+            source_node = sec if sec.has(key) else defaults
+            if not source_node.has(key):
+                raise ProblemError(_join(sec.path, key), "required (here or in defaults)")
+            value = source_node.number(key, **limits)
+            field_name = key[:-4] if key.endswith("_deg") else key
+            values[field_name] = value * DEGREE if key.endswith("_deg") else value
+        out.append(SectionCoefficients(name=str(name), **values))
+    t_cs = [s.t_c for s in out]
+    if len(set(t_cs)) != len(t_cs):
+        raise ProblemError(named.path, "two sections with the same t_c (blending is by t_c)")
+    return tuple(sorted(out, key=lambda s: s.t_c))
+
+
 def _validate(doc: dict, source: str | None) -> Problem:
     _check_keys(doc, SCHEMA, "")
     root = _Node(doc)
@@ -1494,13 +1593,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
         weights[k], weights[k + 1] = 1.0 - s, s
 
     # -- airfoil ---------------------------------------------------------------------------
-    a = root.mapping("airfoil")
-    airfoil = Airfoil(
-        lift_slope=a.number("lift_slope", gt=0.0, le=8.0, unit="per rad"),
-        cd0=a.number("cd0", ge=0.0, lt=0.1),
-        compressibility=a.boolean("compressibility", required=False, default=True),
-        mach_cap=a.number("mach_cap", required=False, default=0.95, gt=0.0, lt=1.0),
-    )
+    airfoil = _airfoil(root.mapping("airfoil"), source)
 
     # -- material and section --------------------------------------------------------------
     material_node = root.mapping("material")

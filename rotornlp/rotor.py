@@ -1,4 +1,4 @@
-"""One flight condition of the rotor: intrinsic beam + thin-airfoil loads + Peters-He inflow + trim.
+"""One flight condition of the rotor: intrinsic beam + section loads + Peters-He inflow + trim.
 
 Unknowns of a condition, ``z = [x_beam (18N+6), a (inflow states), theta_0 (collective, rad)]``.
 Residuals ``[R_beam, R_inflow, R_trim]``:
@@ -45,6 +45,7 @@ import numpy as np
 
 from rotornlp.aero.airfoil import angle_of_attack, section_loads
 from rotornlp.aero.inflow import PetersHe
+from rotornlp.aero.sections import loads_from_coefficients, section_data_loads
 from rotornlp.beam.kinematics import blade_section_orientation, rotation_matrix
 from rotornlp.beam.model import Beam, BeamProperties, ExternalLoads
 
@@ -86,12 +87,48 @@ class RotorGeometry:
         return 0.5 * (self.element_edges[1:] + self.element_edges[:-1])
 
 
+AIRFOIL_MODELS = ("thin_airfoil", "section_data", "c81")
+
+
 @dataclass
 class Airfoil:
+    """The section aerodynamics of a condition, the one place where the model is chosen.
+
+    model ``thin_airfoil``: paper eq. 12 with lift_slope (1/rad), cd0 and the eq. 27 Mach
+    correction (rotornlp.aero.airfoil); ``section_data``: the smooth c_l, c_d, c_m model of
+    rotornlp.aero.sections, ``sections`` a SectionSet blended by thickness ratio; ``c81``:
+    C81 tables (rotornlp.aero.c81), ``tables`` a C81Set. lift_slope is also the slope of the
+    momentum-theory starting guess."""
+
     lift_slope: float = 5.2
     cd0: float = 0.008
     compressibility: bool = True
     mach_cap: float = 0.95
+    model: str = "thin_airfoil"
+    sections: object = None
+    tables: object = None
+
+    def loads(self, r_R, W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, sound_speed):
+        """Section loads (f1, f2, f3, m1, m2, m3) per unit span in B about the quarter chord
+        at station r_R (N/m, N m/m), by the chosen model."""
+        if self.model == "thin_airfoil":
+            return section_loads(
+                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, self.lift_slope, self.cd0,
+                sound_speed=sound_speed, mach_cap=self.mach_cap,
+                compressibility=self.compressibility,
+            )
+        speed_of_sound = sound_speed if self.compressibility else None
+        if self.model == "section_data":
+            return section_data_loads(
+                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, self.sections.at_station(r_R),
+                sound_speed=speed_of_sound, mach_cap=self.mach_cap,
+            )
+        if self.model == "c81":
+            return loads_from_coefficients(
+                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, speed_of_sound,
+                self.tables.coefficients_at(r_R, self.lift_slope, self.mach_cap),
+            )
+        raise ValueError(f"unknown airfoil model {self.model!r}; one of {AIRFOIL_MODELS}")
 
 
 @dataclass
@@ -282,10 +319,9 @@ class ConditionModel:
             else:
                 vdot3, wdot1 = 0, 0
             chord = float(g.chord(point.radius / g.radius))
-            f1, f2, f3, m1, m2, m3 = section_loads(
-                wind[1], wind[2], w_b[0], vdot3, wdot1, op.density, chord,
-                af.lift_slope, af.cd0, sound_speed=op.sound_speed, mach_cap=af.mach_cap,
-                compressibility=af.compressibility,
+            f1, f2, f3, m1, m2, m3 = af.loads(
+                point.radius / g.radius, wind[1], wind[2], w_b[0], vdot3, wdot1, op.density,
+                chord, op.sound_speed,
             )
             f_a = c_aB @ ca.vertcat(f1, f2, f3)
             m_a = c_aB @ ca.vertcat(m1, m2, m3)
