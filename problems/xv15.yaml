@@ -62,8 +62,9 @@ blade:
 airfoil:
   # thin_airfoil: the paper's model (eq. 12, 27) with lift_slope and cd0 below;
   # section_data: smooth c_l, c_d, c_m of the five XV-15 sections (rotornlp.aero.sections,
-  # coefficients below); c81: C81 tables (airfoil.c81.tables).
-  model: thin_airfoil
+  # coefficients below); c81: C81 tables (airfoil.c81.tables). The paper's studies:
+  # --set airfoil.model=thin_airfoil.
+  model: section_data
   lift_slope: 5.2            # per rad, incompressible
   cd0: 0.008
   compressibility: true
@@ -144,6 +145,16 @@ airfoil:
         cd_alpha2: 0.15980
         cm0: -0.0416
     # END tools/fit_airfoils.py
+  # C81 tables (airfoil.model: c81), one per section, blended by t/c; paths relative to this
+  # file. These are written from the section data above by tools/write_c81.py (the example of
+  # the format and its test): bring your own tables here.
+  c81:
+    tables:
+      - {t_c: 0.35, file: airfoils/xv15_64-935.c81}
+      - {t_c: 0.28, file: airfoils/xv15_64-528.c81}
+      - {t_c: 0.18, file: airfoils/xv15_64-118.c81}
+      - {t_c: 0.12, file: airfoils/xv15_64-1.512.c81}
+      - {t_c: 0.08, file: airfoils/xv15_64-208.c81}
 
 # DATA: AS4/3501-6 moduli, Poisson ratios and density from the paper (Pa, kg/m^3).
 # strength: the paper gives none; these are the World-Wide Failure Exercise lamina strengths

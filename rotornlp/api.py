@@ -585,9 +585,7 @@ class RotorProblem:
     def set_document(self, document: Mapping) -> RotorProblem:
         """Replace the whole document (validated; the graphs stay if the structure allows)."""
         doc = copy.deepcopy(dict(document))
-        problem = load_problem(doc)
-        if self.source is not None:
-            problem = dataclasses.replace(problem, source=self.source)
+        problem = load_problem(doc, source=self.source)
         self._doc, self._problem = doc, problem
         return self
 

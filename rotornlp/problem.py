@@ -1999,17 +1999,19 @@ def _element_indices(node: _Node, key: str, n: int) -> tuple[int, ...]:
     raise ProblemError(path, "expected root, all, or a list of element indices")
 
 
-def load_problem(path_or_dict, overrides: Iterable[str] = ()) -> Problem:
+def load_problem(path_or_dict, overrides: Iterable[str] = (), source: str | None = None
+                 ) -> Problem:
     """Read (``yaml.safe_load``), override (``path=value``), validate -> ``Problem`` (SI).
 
-    ``path_or_dict``: a file path or an already-parsed document (it is not modified).
+    ``path_or_dict``: a file path or an already-parsed document (it is not modified);
+    ``source``: the file a document came from (files it names, e.g. C81 tables, are relative
+    to its folder; default: the path given, or the working folder for a document).
     Raises ProblemError(dotted_path, message) on any bad input.
     """
     if isinstance(path_or_dict, (str, Path)):
         source = str(path_or_dict)
         doc = read_document(path_or_dict)
     elif isinstance(path_or_dict, Mapping):
-        source = None
         doc = dict(path_or_dict)
     else:
         kind = type(path_or_dict).__name__

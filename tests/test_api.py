@@ -24,8 +24,12 @@ from rotornlp import api  # noqa: E402
 from rotornlp.errors import ProblemError  # noqa: E402
 from rotornlp.problem import load_problem  # noqa: E402
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
-FAST = ["inflow.radial_states=6", "design.study=ply"]
+FAST = PAPER + ["inflow.radial_states=6", "design.study=ply"]
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +44,7 @@ def optimum(rotor):
 
 # ---- editing -----------------------------------------------------------------------------
 def test_get_and_set_by_dotted_path_in_file_units():
-    rotor = rotornlp.load(PROBLEM)
+    rotor = rotornlp.load(PROBLEM, PAPER)
     assert rotor.get("conditions.hover.rpm") == 565
     assert rotor["section.layup.ply_angle_deg"] == 5.0
     rotor["conditions.hover.rpm"] = 500
@@ -55,7 +59,7 @@ def test_get_and_set_by_dotted_path_in_file_units():
 
 
 def test_a_bad_edit_raises_and_leaves_the_problem_unchanged():
-    rotor = rotornlp.load(PROBLEM)
+    rotor = rotornlp.load(PROBLEM, PAPER)
     before = rotor.document
     with pytest.raises(ProblemError) as err:
         rotor.set("conditions.hover.rmp", 500)  # typo: unknown path
@@ -68,7 +72,7 @@ def test_a_bad_edit_raises_and_leaves_the_problem_unchanged():
 
 
 def test_free_fix_bound_and_studies():
-    rotor = rotornlp.load(PROBLEM, ["design.study=ply"])
+    rotor = rotornlp.load(PROBLEM, PAPER + ["design.study=ply"])
     rotor.free("twist")
     assert rotor.study == "ply_twist" and rotor.free_variables == ("ply_angle", "twist")
     rotor.free("box_width")
@@ -101,7 +105,7 @@ def test_free_fix_bound_and_studies():
         rotor.set_study("twist_only")
     # bounds must contain the baseline of a free group (the problem file's rule)
     with pytest.raises(ProblemError):
-        rotornlp.load(PROBLEM, ["design.study=ply"]).bound("ply_angle", 10, 20)
+        rotornlp.load(PROBLEM, PAPER + ["design.study=ply"]).bound("ply_angle", 10, 20)
 
 
 # ---- structure keys ----------------------------------------------------------------------
@@ -243,7 +247,8 @@ def test_warm_start_from_a_stored_result_and_across_studies(rotor, optimum, tmp_
 def test_update_refuses_structural_changes(rotor, optimum):
     sand = rotor.sand()
     with pytest.raises(ValueError, match="free design variables"):
-        sand.update(load_problem(PROBLEM, ["inflow.radial_states=6", "design.study=ply_twist"]))
+        sand.update(load_problem(PROBLEM, PAPER + ["inflow.radial_states=6",
+                                                   "design.study=ply_twist"]))
     with pytest.raises(ValueError, match="fixed design variable"):
         sand.update(load_problem(PROBLEM, FAST + ["section.nonstructural_mass_kg_m=1.2"]))
     with pytest.raises(ValueError, match="constraint"):

@@ -24,6 +24,10 @@ from rotornlp.api import Result, RotorProblem
 from rotornlp.errors import ProblemError
 from rotornlp.problem import load_problem
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
@@ -64,7 +68,8 @@ def test_cli_optimization_goes_through_rotorproblem_optimize(recorded, tmp_path,
                                                              expected, capsys):
     calls, status = recorded
     out = tmp_path / "out"
-    code = solve.main([PROBLEM, "--quiet", "--set", "design.study=ply", "--out", str(out),
+    code = solve.main([PROBLEM, "--set", PAPER[0],
+                       "--quiet", "--set", "design.study=ply", "--out", str(out),
                        *args])
     assert code == 0
     (name, rotor, _, kwargs), = calls
@@ -85,12 +90,12 @@ def test_cli_optimization_goes_through_rotorproblem_optimize(recorded, tmp_path,
 def test_cli_exit_status_follows_the_result_status(recorded, tmp_path, result_status, code):
     calls, status = recorded
     status[0] = result_status
-    assert solve.main([PROBLEM, "--quiet", "--out", str(tmp_path / "o")]) == code
+    assert solve.main([PROBLEM, "--set", PAPER[0], "--quiet", "--out", str(tmp_path / "o")]) == code
 
 
 def test_cli_progress_goes_to_stderr(recorded, tmp_path):
     calls, _ = recorded
-    solve.main([PROBLEM, "--out", str(tmp_path / "o")])
+    solve.main([PROBLEM, "--set", PAPER[0], "--out", str(tmp_path / "o")])
     kwargs = calls[0][3]
     assert kwargs["progress"] is sys.stderr
     assert kwargs["options"]["ipopt.print_level"] >= 3  # Ipopt's iteration lines
@@ -98,13 +103,14 @@ def test_cli_progress_goes_to_stderr(recorded, tmp_path):
 
 def test_cli_design_from_analyzes_the_stored_design_from_its_states(recorded, tmp_path):
     calls, _ = recorded
-    rotor = rotornlp.load(PROBLEM)
+    rotor = rotornlp.load(PROBLEM, PAPER)
     design = rotor.design_of(None).as_dict()
     design["ply_angle_deg"] = 12.5
     states = {"hover": [1.0, 2.0]}
     path = tmp_path / "stored.json"
     path.write_text(json.dumps({"mode": "optimization", "design": design, "states": states}))
-    assert solve.main([PROBLEM, "--quiet", "--analysis", "--design-from", str(path),
+    assert solve.main([PROBLEM, "--set", PAPER[0],
+                       "--quiet", "--analysis", "--design-from", str(path),
                        "--out", str(tmp_path / "re")]) == 3  # the recorded failed analysis
     (name, _, args, kwargs), = calls
     assert name == "analyze"
@@ -126,7 +132,8 @@ def test_cli_design_from_bad_files_are_bad_input(tmp_path, capsys, content, mess
     if content is not None:
         path.write_text(content)
     out = tmp_path / "re"
-    code = solve.main([PROBLEM, "--quiet", "--analysis", "--design-from", str(path),
+    code = solve.main([PROBLEM, "--set", PAPER[0],
+                       "--quiet", "--analysis", "--design-from", str(path),
                        "--out", str(out)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
@@ -136,12 +143,13 @@ def test_cli_design_from_bad_files_are_bad_input(tmp_path, capsys, content, mess
 
 
 def test_check_report_is_the_cli_check(capsys):
-    assert solve.main([PROBLEM, "--check", "--set", "design.study=ply_twist"]) == 0
+    assert solve.main([PROBLEM, "--set", PAPER[0],
+                       "--check", "--set", "design.study=ply_twist"]) == 0
     printed = capsys.readouterr().out
-    rotor = rotornlp.load(PROBLEM, ["design.study=ply_twist"])
+    rotor = rotornlp.load(PROBLEM, PAPER + ["design.study=ply_twist"])
     assert printed == rotor.check_report() + "\n"
     assert "design: study ply_twist" in printed
-    wrapped = RotorProblem.from_problem(load_problem(PROBLEM, ["design.study=ply_twist"]))
+    wrapped = RotorProblem.from_problem(load_problem(PROBLEM, PAPER + ["design.study=ply_twist"]))
     assert wrapped.check_report() == rotor.check_report()
 
 
@@ -155,7 +163,7 @@ def test_check_report_is_the_cli_check(capsys):
     ({"strategy": "nested-exact", "options": {"ipopt.tol": 1e-8}}, "strategy"),
 ])
 def test_optimize_refuses_meaningless_options_before_any_build(kwargs, path):
-    rotor = rotornlp.load(PROBLEM, ["design.study=ply"])
+    rotor = rotornlp.load(PROBLEM, PAPER + ["design.study=ply"])
     with pytest.raises(ProblemError) as info:
         rotor.optimize(**kwargs)
     assert info.value.path == path
@@ -181,7 +189,8 @@ def test_nested_cli_gets_the_stability_post_check(tmp_path):
     from rotornlp.stability import collective_system, cyclic_system, modes
 
     out = tmp_path / "nested"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out", str(out),
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out", str(out),
                           "--quiet", "--set", "design.study=ply", "--strategy",
                           "nested-exact"], capture_output=True, text=True, timeout=600)
     assert "Traceback" not in run.stderr, run.stderr
@@ -216,7 +225,7 @@ def test_nested_cli_gets_the_stability_post_check(tmp_path):
                                                - m["nearest_integer_per_rev"])) < 1e-12
     assert (out / "elastic_twist.png").stat().st_size > 0
 
-    problem = load_problem(PROBLEM, ["design.study=ply"])
+    problem = load_problem(PROBLEM, PAPER + ["design.study=ply"])
     rotor = RotorProblem.from_problem(problem)
     design = rotor.design_of(result["design"])
     model = RotorModel(problem)

@@ -9,18 +9,22 @@ from rotornlp.analysis import solve_analysis
 from rotornlp.errors import ProblemError
 from rotornlp.problem import load_problem
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
 def test_pretwist_needs_the_fe_section_model():
     with pytest.raises(ProblemError) as err:
-        load_problem(PROBLEM, overrides=["section.pretwist_in_section=true"])
+        load_problem(PROBLEM, overrides=PAPER + ["section.pretwist_in_section=true"])
     assert err.value.path == "section.pretwist_in_section"
 
 
 def test_fe_sections_change_the_blade_by_the_thin_wall_error_only():
-    thin = solve_analysis(load_problem(PROBLEM))
-    fe = solve_analysis(load_problem(PROBLEM, overrides=["section.model=fe",
+    thin = solve_analysis(load_problem(PROBLEM, PAPER))
+    fe = solve_analysis(load_problem(PROBLEM, overrides=PAPER + ["section.model=fe",
                                                         "section.fe_mesh=crude"]))
     assert thin.converged and fe.converged
     # the crude FE mesh (the paper's 2x1 elements per wall) is itself up to 4.7% off the

@@ -44,6 +44,8 @@ def script():
 def points(script):
     """rotornlp hover at three C_T/sigma with the paper's c_d0 and with c_d0 = 0."""
     doc = script.hover_only_document()
+    # the checks below are of the paper's model (constant c_d0 = CD0): thin airfoil
+    doc["airfoil"]["model"] = "thin_airfoil"
     out = {}
     for ct_sigma in (0.04, 0.08, 0.16):
         out[ct_sigma] = (script.hover_point(ct_sigma, OARF_RPM, document=doc),

@@ -22,12 +22,16 @@ from rotornlp.nested import NestedProblem
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
 @pytest.fixture(scope="module")
 def ply():
-    problem = load_problem(PROBLEM, overrides=["design.study=ply"])
+    problem = load_problem(PROBLEM, overrides=PAPER + ["design.study=ply"])
     sand = SandProblem(problem)
     w0, baseline = sand.start_from_analysis()
     optimum = sand.solve(w0)
@@ -89,7 +93,7 @@ def test_exact_implicit_gradients_match_finite_differences():
     margin. That the difference is truncation and not a wrong gradient is checked by its
     order: from h = 1e-3 to 1e-4 the error must fall by ~100 (h^2), which a wrong exact
     gradient (error independent of h) would not do (checked on every 6th variable)."""
-    problem = load_problem(PROBLEM, overrides=["design.study=all"])
+    problem = load_problem(PROBLEM, overrides=PAPER + ["design.study=all"])
     sand = SandProblem(problem)
     nested = NestedProblem(sand)
     start = nested.start()
@@ -157,7 +161,8 @@ def test_cli_time_limit_reports_best_feasible_never_optimal(tmp_path):
     initial design, which is feasible, so that is the best feasible design; status
     time_limit, exit 3, no 'design' block (nothing is presented as an optimum)."""
     out = tmp_path / "cap"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out", str(out),
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out", str(out),
                           "--quiet", "--set", "design.study=ply", "--strategy", "nested-fd",
                           "--time-limit", "0.001"], capture_output=True, text=True, timeout=600)
     assert run.returncode == 3, run.stderr
@@ -177,7 +182,8 @@ def test_cli_time_limit_reports_best_feasible_never_optimal(tmp_path):
     (["--strategy", "nested-exact", "--analysis"], "--strategy"),
 ])
 def test_cli_strategy_options_refused_where_meaningless(tmp_path, args, path):
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out",
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out",
                           str(tmp_path / "x"), "--quiet", *args],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2

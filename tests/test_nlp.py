@@ -19,12 +19,16 @@ from rotornlp.kkt import within
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
 @pytest.fixture(scope="module")
 def ply_optimum():
-    problem = load_problem(PROBLEM, overrides=["design.study=ply"])
+    problem = load_problem(PROBLEM, overrides=PAPER + ["design.study=ply"])
     sand = SandProblem(problem)
     w0, baseline = sand.start_from_analysis()
     return problem, sand, baseline, sand.solve(w0)
@@ -60,7 +64,7 @@ def test_objective_gradient_matches_nested_finite_differences(ply_optimum):
     h = 1e-4
     values = []
     for step in (-h, h):
-        q = load_problem(PROBLEM, overrides=[f"section.layup.ply_angle_deg="
+        q = load_problem(PROBLEM, overrides=PAPER + [f"section.layup.ply_angle_deg="
                                              f"{float(np.degrees(ply + step))!r}"])
         values.append(solve_analysis(q).objective)
     gradient = (values[1] - values[0]) / (2 * h)
@@ -78,7 +82,8 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
     optimum stable, else exit 3 "unstable" -- and then the stability block itself must show
     a real part above the limit or a whirl-flutter speed below the requirement."""
     out = tmp_path / "opt"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out", str(out),
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out", str(out),
                           "--quiet"], capture_output=True, text=True, timeout=600)
     assert "Traceback" not in run.stderr
     result = json.loads((out / "result.json").read_text())
@@ -103,7 +108,8 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
     for name in ("blade_mass", "thin_wall_ratio", "box_inside_airfoil", "alpha_075_hover"):
         assert name in result["constraints"]
     re_out = tmp_path / "re"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--analysis",
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--analysis",
                           "--design-from", str(out / "result.json"), "--out", str(re_out),
                           "--quiet"], capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
@@ -113,7 +119,8 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
 
 def test_solver_failure_is_reported_not_presented(tmp_path):
     out = tmp_path / "fail"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out", str(out),
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out", str(out),
                           "--quiet", "--set", "design.study=ply",
                           "--set", "solver.ipopt.max_iter=1"],
                          capture_output=True, text=True, timeout=600)

@@ -17,12 +17,16 @@ from rotornlp.model import RotorModel
 from rotornlp.problem import load_problem, read_document
 from rotornlp.rotor import BladeStructure
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
 @pytest.fixture(scope="module")
 def baseline():
-    problem = load_problem(PROBLEM)
+    problem = load_problem(PROBLEM, PAPER)
     model = RotorModel(problem)
     return problem, model, solve_analysis(problem, model=model)
 
@@ -100,7 +104,7 @@ def test_elastic_twist_sign_follows_ply_angle():
     # ply angles nose-down.
     tips = {}
     for ply in (5.0, -20.0):
-        problem = load_problem(PROBLEM, overrides=[f"section.layup.ply_angle_deg={ply}"])
+        problem = load_problem(PROBLEM, overrides=PAPER + [f"section.layup.ply_angle_deg={ply}"])
         result = solve_analysis(problem)
         assert result.converged
         tips[ply] = {n: s.outputs["tip_elastic_twist_deg"] for n, s in result.conditions.items()}
@@ -151,6 +155,7 @@ def _bemt(geometry, airfoil, op, pitch_of_r, n_annuli=400):
 @pytest.mark.parametrize("name", ["hover", "cruise"])
 def test_stiff_blade_agrees_with_bemt(name):
     doc = read_document(PROBLEM)
+    doc["airfoil"]["model"] = "thin_airfoil"  # PAPER
     cond = doc["conditions"][name]
     cond.pop("ct_sigma")
     cond["trim"] = "collective"

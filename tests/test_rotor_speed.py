@@ -26,12 +26,17 @@ from rotornlp.model import RotorModel
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import RPM, load_problem, read_document
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
-FIXED = ["design.study=custom", "design.free.ply_angle=false"]
+FIXED = PAPER + ["design.study=custom", "design.free.ply_angle=false"]
 
 
 def hover_document() -> dict:
     doc = read_document(PROBLEM)
+    doc["airfoil"]["model"] = "thin_airfoil"  # PAPER
     doc["conditions"] = {"hover": doc["conditions"]["hover"]}
     doc["objective"]["weights"] = {"hover": 1.0}
     doc["constraints"]["alpha_075_max_deg"] = {"hover": 10.0}
@@ -44,7 +49,7 @@ def hover_document() -> dict:
 
 @pytest.fixture(scope="module")
 def baseline():
-    problem = load_problem(PROBLEM)
+    problem = load_problem(PROBLEM, PAPER)
     model = RotorModel(problem)
     analysis = solve_analysis(problem, model=model)
     assert analysis.converged
@@ -225,6 +230,7 @@ def test_bad_rotor_speed_input_is_one_line_problem_error(override, path):
 
 def test_free_speed_needs_bounds():
     doc = read_document(PROBLEM)
+    doc["airfoil"]["model"] = "thin_airfoil"  # PAPER
     doc["design"]["rotor_speed"] = {"free": ["cruise"]}
     with pytest.raises(ProblemError) as info:
         load_problem(doc)
@@ -235,7 +241,7 @@ def test_fixed_speed_graph_has_no_speed_unknowns(baseline):
     """With every speed fixed the NLP has no extra unknowns; the torque rows are real rows,
     the (constant) tip Mach rows start checks."""
     problem, model, _ = baseline
-    sand = SandProblem(load_problem(PROBLEM, ["design.study=ply"]), model)
+    sand = SandProblem(load_problem(PROBLEM, PAPER + ["design.study=ply"]), model)
     assert sand.n_w == sand.n_design + sum(m.layout.n_states for m in model.conditions.values())
     assert {b.name for b in sand.blocks} >= {"shaft_torque_hover", "shaft_torque_cruise"}
     assert {b.name for b in sand.constant_blocks} >= {"tip_mach_hover", "tip_mach_cruise"}

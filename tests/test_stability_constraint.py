@@ -36,13 +36,17 @@ from rotornlp.stability.constraint import ROWS, post_check
 from rotornlp.stability.linearize import collective_bilinear
 from rotornlp.stability.multiblade import cyclic_bilinear
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
 @pytest.fixture(scope="module")
 def constrained():
     """The ply-only SAND optimum, its post-check and the stability-constrained re-solve."""
-    problem = load_problem(PROBLEM, overrides=["design.study=ply"])
+    problem = load_problem(PROBLEM, overrides=PAPER + ["design.study=ply"])
     sand = SandProblem(problem, linear_design_rows=ROWS)
     w0, baseline = sand.start_from_analysis()
     first = sand.solve(w0)
@@ -162,7 +166,8 @@ def test_linearized_row_is_active_and_second_order_accurate(constrained):
 def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
     """Contradictory or meaningless stability flags are bad input: one line, exit 2,
     nothing written (checked before any solve)."""
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out",
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+                          "--out",
                           str(tmp_path / "x"), "--quiet", *args],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 2
@@ -173,7 +178,7 @@ def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
 
 # ---- frequency placement (constraints.frequency_placement) -----------------------------------
 def _placement_problem(margin=0.09, modes="[torsion 1]", conditions="[hover]"):
-    return load_problem(PROBLEM, overrides=[
+    return load_problem(PROBLEM, overrides=PAPER + [
         "design.study=ply", "constraints.frequency_placement.enforce=true",
         f"constraints.frequency_placement.margin_per_rev={margin}",
         f"constraints.frequency_placement.modes={modes}",

@@ -34,6 +34,10 @@ from rotornlp.stability import (
     solve_steady_condition,
 )
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 RADIUS, OMEGA = 5.0, 20.0
 MASS, EI_FLAP, EI_LAG, GJ, I11 = 10.0, 2.0e5, 8.0e5, 1.0e5, 0.01
 EA = 1.0e9
@@ -171,7 +175,7 @@ def test_cyclic_vacuum_rigid_flap_and_frame_shift(gimballed_uniform):
 
 @pytest.fixture(scope="module")
 def xv15():
-    problem = load_problem("problems/xv15.yaml")
+    problem = load_problem("problems/xv15.yaml", PAPER)
     model = RotorModel(problem)
     analysis = solve_analysis(problem, model=model)
     props = model.blade.properties(baseline_design(problem))

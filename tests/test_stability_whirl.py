@@ -31,6 +31,10 @@ from rotornlp.stability.whirl import (
     xv15_whirl_model,
 )
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 RHO = 0.001496 * 14.593903 / FT**3  # kg/m^3
 RADIUS = 6.75 * FT
 CHORD = 1.458 * FT
@@ -151,7 +155,7 @@ def test_zero_damping_whirl_boundary_from_the_characteristic_equation():
 def test_three_bladed_coefficients_are_time_invariant():
     """XV-15 model (gimbal, delta-3, wing modes): the aerodynamic matrices at two rotor
     azimuths agree to round-off (1e-9 of the largest entry)."""
-    problem = load_problem("problems/xv15.yaml")
+    problem = load_problem("problems/xv15.yaml", PAPER)
     model = RotorModel(problem)
     design = baseline_design(problem)
     whirl = xv15_whirl_model(problem, model.blade.properties(design), design)

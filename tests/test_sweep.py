@@ -21,6 +21,10 @@ import rotornlp
 from rotornlp.errors import ProblemError
 from rotornlp.sweep import grid, parse_values, run_point
 
+#: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
+#: (problems/xv15.yaml defaults to airfoil.model: section_data)
+PAPER = ["airfoil.model=thin_airfoil"]
+
 PROBLEM = "problems/xv15.yaml"
 
 
@@ -41,7 +45,7 @@ def test_values_and_grid():
 
 def test_a_failing_point_is_a_row_not_an_exception():
     text = open(PROBLEM, encoding="utf-8").read()
-    payload = {"yaml": text, "overrides": [], "optimize": False, "source": PROBLEM}
+    payload = {"yaml": text, "overrides": PAPER, "optimize": False, "source": PROBLEM}
     row = run_point(payload, 4, {"inflow.radial_states": 0})
     assert row["index"] == 4 and row["status"] == "error"
     assert row["message"].startswith("inflow.radial_states")
@@ -51,7 +55,8 @@ def test_a_failing_point_is_a_row_not_an_exception():
 def test_bad_command_lines_exit_2_before_anything_runs(tmp_path):
     for args in (["--param", "a.b"], ["--param", "conditions.hover.rmp", "--values", "1:2:2"],
                  ["--param", "section.layup.ply_angle_deg", "--values", "1:2"]):
-        run = subprocess.run([sys.executable, "-m", "rotornlp.sweep", PROBLEM, *args, "--out",
+        run = subprocess.run([sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+                              *args, "--out",
                               str(tmp_path / "x")], capture_output=True, text=True, timeout=60)
         assert run.returncode == 2, run.stderr
         assert run.stderr.startswith("error: ") and len(run.stderr.strip().splitlines()) == 1
@@ -62,7 +67,8 @@ def test_bad_command_lines_exit_2_before_anything_runs(tmp_path):
 def test_sweep_on_a_local_cluster_keeps_failed_points(tmp_path):
     out = tmp_path / "sweep"
     run = subprocess.run(
-        [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", "inflow.radial_states=6",
+        [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+         "--set", "inflow.radial_states=6",
          "--param", "section.layup.ply_angle_deg", "--values", "-10,20,100", "--workers", "2",
          "--out", str(out)], capture_output=True, text=True, timeout=600)
     # one point (a 100 deg ply angle) is bad input: exit 3, the point is in the table
@@ -79,7 +85,7 @@ def test_sweep_on_a_local_cluster_keeps_failed_points(tmp_path):
     assert [t["status"] for t in table] == ["converged", "converged", "error"]
     assert (out / "sweep.png").stat().st_size > 0
     # the distributed rows equal the serial analyses of the same designs
-    rotor = rotornlp.load(PROBLEM, ["inflow.radial_states=6"])
+    rotor = rotornlp.load(PROBLEM, PAPER + ["inflow.radial_states=6"])
     for row in rows[:2]:
         rotor["section.layup.ply_angle_deg"] = row["section.layup.ply_angle_deg"]
         serial = rotor.analyze()
@@ -107,7 +113,8 @@ def test_sweep_sends_points_to_a_running_scheduler(tmp_path):
         assert dict(os.environ) == environment
         out = tmp_path / "remote"
         run = subprocess.run(
-            [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", "inflow.radial_states=6",
+            [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+             "--set", "inflow.radial_states=6",
              "--param", "section.layup.ply_angle_deg", "--values", "5", "--scheduler",
              cluster.scheduler_address, "--quiet", "--out", str(out)],
             capture_output=True, text=True, timeout=600)
