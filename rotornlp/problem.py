@@ -1472,7 +1472,7 @@ def _airfoil(a: _Node, source: str | None) -> Airfoil:
     if model == "section_data":
         sections = _section_data(a.mapping("section_data"))
     if model == "c81":
-        from rotornlp.aero.c81 import read_c81
+        from rotornlp.aero.c81 import C81Error, read_c81
 
         base = Path(source).parent if source else Path.cwd()
         t = a.mapping("c81")
@@ -1485,7 +1485,11 @@ def _airfoil(a: _Node, source: str | None) -> Airfoil:
             file = base / node.text("file")
             if not file.is_file():
                 raise ProblemError(_join(node.path, "file"), f"no such file: {file}")
-            items.append((node.number("t_c", gt=0.0, le=0.5), read_c81(file)))
+            try:
+                table = read_c81(file)
+            except C81Error as error:
+                raise ProblemError(_join(node.path, "file"), str(error)) from None
+            items.append((node.number("t_c", gt=0.0, le=0.5), table))
         tables = tuple(sorted(items, key=lambda x: x[0]))
     return Airfoil(
         lift_slope=a.number("lift_slope", gt=0.0, le=8.0, unit="per rad"),
