@@ -290,6 +290,49 @@ def bench_stability_gradient() -> dict:
     return run()
 
 
+@benchmark("airfoil")
+def bench_airfoil(points: int = 2000, repeats: int = 5) -> dict:
+    """Section loads per point: thin airfoil (eq. 12) vs section data (smooth c_l, c_d, c_m),
+    value and Hessian, mapped over many points; and the XV-15 analysis with each model."""
+    import casadi as ca
+    import numpy as np
+
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.model import RotorModel, rotor_airfoil
+    from rotornlp.problem import load_problem
+
+    problem = load_problem("problems/xv15.yaml", ["airfoil.model=section_data"])
+    x = ca.SX.sym("x", 5)  # W2, W3, Omega1, Vdot3, Omegadot1
+    rng = np.random.default_rng(0)
+    inputs = np.vstack([rng.uniform(50, 250, points), rng.uniform(-40, 5, points),
+                        rng.normal(0, 0.3, points), rng.normal(0, 2, points),
+                        rng.normal(0, 2, points)])
+    out, times = {}, {}
+    for model in ("thin_airfoil", "section_data"):
+        af = rotor_airfoil(problem)
+        af.model = model
+        loads = ca.vertcat(*af.loads(0.75, x[0], x[1], x[2], x[3], x[4], 1.225, 0.3556, 340.3))
+        scalar = ca.sum1(loads)
+        value = ca.Function("v", [x], [loads])
+        hessian = ca.Function("h", [x], [ca.hessian(scalar, x)[0]])
+        mapped_v, mapped_h = value.map(points), hessian.map(points)
+        t_v = _best_time(lambda f=mapped_v: f(inputs), repeats) / points
+        t_h = _best_time(lambda f=mapped_h: f(inputs), repeats) / points
+        times[model] = (t_v, t_h)
+        out[f"{model}: SX operations (value)"] = value.n_instructions()
+        out[f"{model}: value us/point"] = 1e6 * t_v
+        out[f"{model}: Hessian us/point"] = 1e6 * t_h
+        p = load_problem("problems/xv15.yaml", [f"airfoil.model={model}"])
+        rotor = RotorModel(p)
+        out[f"{model}: analysis s (both conditions)"] = _best_time(
+            lambda p=p, rotor=rotor: solve_analysis(p, None, rotor), 1)
+    out["section / thin (value)"] = times["section_data"][0] / times["thin_airfoil"][0]
+    out["section / thin (Hessian)"] = times["section_data"][1] / times["thin_airfoil"][1]
+    out["section / thin (analysis)"] = (out["section_data: analysis s (both conditions)"]
+                                        / out["thin_airfoil: analysis s (both conditions)"])
+    return out
+
+
 def _json_value(value):
     """A benchmark value for JSON: numbers and text as they are, anything else as text."""
     if isinstance(value, (bool, int, str)) or value is None:
