@@ -55,10 +55,16 @@ blade:
     r_R: [0.0,   0.1,   0.2,   0.3,   0.4,   0.5,  0.6,  0.7,  0.75, 0.8,   0.9,   1.0]
     deg: [34.43, 30.03, 24.28, 17.53, 11.38, 7.03, 3.83, 1.38, 0.0,  -1.37, -3.72, -5.82]
 
-# DATA: paper Table 1 (c_d0, a_hover) and eq. 27 (a = a_incomp / sqrt(1 - M^2)).
+# DATA: paper Table 1 (c_d0, a_hover) and eq. 27 (a = a_incomp / sqrt(1 - M^2)): the
+# thin_airfoil model; with section_data / c81 lift_slope still gives the momentum-theory
+# starting guess and the c81 non-circulatory slope, and both feed the rigid-blade whirl-flutter
+# check (rotornlp.stability.whirl), which stays on the thin-airfoil model.
 # mach_cap is an ASSUMPTION: the local Mach number in eq. 27 is capped smoothly at 0.95 so the
 # graph stays differentiable (the brief of the aero stage); the XV-15 helical tip Mach numbers
-# are 0.66 (hover) and 0.77 (cruise), well below it.
+# are 0.66 (hover) and 0.77 (cruise), well below it. Every model uses the same cap.
+# ASSUMPTION (issue 13): section_data is the default: with it the baseline hover F_M falls
+# from 0.8946 (thin airfoil) to 0.856 and the cruise eta from 0.887 to 0.86 (no tip loss;
+# results/airfoil_sections.md), toward the full-scale test's 0.787.
 airfoil:
   # thin_airfoil: the paper's model (eq. 12, 27) with lift_slope and cd0 below;
   # section_data: smooth c_l, c_d, c_m of the five XV-15 sections (rotornlp.aero.sections,
@@ -81,8 +87,8 @@ airfoil:
       cd90: 2
       cm_separated: 0.5
       korn_kappa: 0.87
-      separation_angle_deg: 20
-      separation_width_deg: 2
+      separation_angle_deg: 30
+      separation_width_deg: 3
     sections:
       # 64-935: ASSUMPTION: extrapolated from 64-118 by 64-series trends
       "64-935":
@@ -90,8 +96,8 @@ airfoil:
         t_c: 0.35
         lift_slope: 6.5836
         alpha0_deg: -6.6608
-        cl_max: 1.3108
-        cl_min: -0.8016
+        cl_max: 1.2965
+        cl_min: -0.8000
         cd_min: 0.01878
         alpha_cd_min_deg: -6.5807
         cd_alpha2: 0.09995
@@ -102,8 +108,8 @@ airfoil:
         t_c: 0.28
         lift_slope: 6.5836
         alpha0_deg: -3.7004
-        cl_max: 1.4275
-        cl_min: -0.9038
+        cl_max: 1.4025
+        cl_min: -0.9005
         cd_min: 0.01393
         alpha_cd_min_deg: -3.6204
         cd_alpha2: 0.09995
@@ -114,8 +120,8 @@ airfoil:
         t_c: 0.18
         lift_slope: 6.5836
         alpha0_deg: -0.7116
-        cl_max: 1.6268
-        cl_min: -1.5039
+        cl_max: 1.5573
+        cl_min: -1.4555
         cd_min: 0.01028
         alpha_cd_min_deg: -0.6315
         cd_alpha2: 0.09995
@@ -126,8 +132,8 @@ airfoil:
         t_c: 0.12
         lift_slope: 6.5438
         alpha0_deg: -1.1182
-        cl_max: 1.6282
-        cl_min: -1.4451
+        cl_max: 1.5572
+        cl_min: -1.4048
         cd_min: 0.00817
         alpha_cd_min_deg: -0.7225
         cd_alpha2: 0.10258
@@ -138,8 +144,8 @@ airfoil:
         t_c: 0.08
         lift_slope: 6.4256
         alpha0_deg: -1.5265
-        cl_max: 1.0552
-        cl_min: -0.8522
+        cl_max: 1.0506
+        cl_min: -0.8503
         cd_min: 0.00715
         alpha_cd_min_deg: -0.4724
         cd_alpha2: 0.15980

@@ -86,7 +86,8 @@ def test_pitching_moment_of_the_64_2xx(sections):
                                              ("64-118", 1.5, 1.6)])
 def test_maximum_lift_at_low_mach(sections, name, low, high):
     # A&vD: 1.0-1.1 for 6-8 %, 1.5-1.6 for 12-18 % (smooth, Re 6e6)
-    alpha = np.linspace(-30, 30, 6001)
+    # on the stall plateau, before the flat-plate blend (|alpha - alpha0| <= 21 deg)
+    alpha = np.degrees(sections[name].alpha0) + np.linspace(-21, 21, 4201)
     cl = curve(sections[name], alpha, 0.0)[0]
     assert low <= cl.max() <= high
     # it falls with Mach number (shock-induced separation) and never rises

@@ -35,7 +35,11 @@ Never run by rotornlp itself: the problem file carries the numbers. What comes f
   at high Mach, half way at M 0.55 (c_l,max of a 12 % section about 1.45 at M 0.3, 1.15 at
   M 0.5, 0.9 at M 0.67); Korn's kappa 0.87 (NACA 6-series, Korn's relation); flat plate
   c_d90 = 2.0, c_m,sep amplitude 0.5 (centre of pressure at mid chord at 90 deg); separation
-  drag k_s = 0.1; stall blend at 20 deg +- 2 deg.
+  drag k_s = 0.1; the stall plateau (c_l held near c_l,max(M)) blends to the flat plate at
+  30 +- 3 deg from zero lift (the issue's post-stall branch from +-30 deg). A c_l dropping to
+  the flat plate right after stall (tried: 20 +- 2 deg) gives the thick, highly twisted root
+  a lift collapse in hover and the trim a second, stalled equilibrium (F_M 0.27 at C_T/sigma
+  0.14): without 3-D stall delay data for the rotating root, a plateau is the safer model.
 """
 
 from __future__ import annotations
@@ -65,8 +69,8 @@ SECTIONS = [
 ]
 TRANSITION = 0.05
 COMMON = {"cl_max_mach_half": 0.55, "cl_max_high_mach_ratio": 0.4, "cd_separation": 0.1,
-          "cd90": 2.0, "cm_separated": 0.5, "korn_kappa": 0.87, "separation_angle_deg": 20.0,
-          "separation_width_deg": 2.0}
+          "cd90": 2.0, "cm_separated": 0.5, "korn_kappa": 0.87, "separation_angle_deg": 30.0,
+          "separation_width_deg": 3.0}
 
 
 def hover_reynolds(r_R: float) -> float:
@@ -125,8 +129,9 @@ def coefficients(name, r_R, t_c, values, cl_max_data, c_li) -> SectionCoefficien
     """SectionCoefficients whose model c_l,max at M = 0 is the data value (solved)."""
     common = {k.removesuffix("_deg"): (np.radians(v) if k.endswith("_deg") else v)
               for k, v in COMMON.items()}
-    # the stall extremes, before the blend to the flat plate (at 20 deg from zero lift)
-    alpha = values["alpha0"] + np.radians(np.linspace(-16, 16, 1281))
+    # the stall extremes: on the plateau, before the blend to the flat plate (30 +- 3 deg
+    # from zero lift)
+    alpha = values["alpha0"] + np.radians(np.linspace(-21, 21, 1681))
 
     def make(cl_max_param, cl_min_param):
         return SectionCoefficients(name=name, r_R=r_R, t_c=t_c, cl_max=cl_max_param,

@@ -28,9 +28,9 @@ Mach number W/a, both capped smoothly at ``mach_cap`` as in eq. 27 -- M_eff belo
 * blend: c = (1 - s) c_att + s c_sep with the separated weight
   s = (1 + tanh((|alpha - alpha0|_e - alpha_sep)/w_sep)) / 2, |d|_e = sqrt(d^2 + e^2),
   e = 0.01 rad. tanh never overflows and its derivatives stay finite (1 - tanh^2).
-  With alpha_sep = 20 deg, w_sep = 2 deg the separated weight is 3.4e-4 at 12 deg and 2e-7
-  at 5 deg from zero lift: in the operating range the attached model is exact to that order.
-  The error of |d|_e is e^2/(2|d|) = 1.4e-4 deg at the blend centre.
+  With alpha_sep = 30 deg, w_sep = 3 deg (the XV-15 data) the separated weight is 3.4e-4 at
+  18 deg and 6e-8 at 5 deg from zero lift: in the operating range the attached model is exact
+  to that order. The error of |d|_e is e^2/(2|d|) = 1e-4 deg at the blend centre.
 * profile drag, attached: c_d,att = c_d,min + k_2 (alpha - alpha_dmin)^2 + k_s (x - c_l,att)^2
   (a parabolic polar with forced transition, no laminar bucket, plus a separation drag that
   grows with the lift lost to stall, x - c_l,att);
@@ -113,8 +113,8 @@ class SectionCoefficients:
     cm0: float
     cm_separated: float
     korn_kappa: float
-    separation_angle: float = np.radians(20.0)
-    separation_width: float = np.radians(2.0)
+    separation_angle: float = np.radians(30.0)
+    separation_width: float = np.radians(3.0)
     stall_sharpness: int = 8
 
     NUMERIC = ("r_R", "t_c", "lift_slope", "alpha0", "cl_max", "cl_min", "cl_max_mach_half",
