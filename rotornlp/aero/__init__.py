@@ -1,5 +1,6 @@
-"""Aerodynamic stage: standard atmosphere, thin-airfoil section loads (paper eqs. 12, 27) and
-Peters–He finite-state inflow in axial flow (paper eqs. 14-17).
+"""Aerodynamic stage: standard atmosphere, section loads -- thin airfoil (paper eqs. 12, 27),
+smooth section data (sections.py) or C81 tables (c81.py) -- and Peters–He finite-state inflow
+in axial flow (paper eqs. 14-17).
 
 Every function accepts floats/numpy and CasADi SX/MX through the same code path.
 """
@@ -11,6 +12,7 @@ from rotornlp.aero.airfoil import (
     smooth_mach_cap,
 )
 from rotornlp.aero.atmosphere import FT, KT, Atmosphere, standard_atmosphere
+from rotornlp.aero.c81 import C81Set, C81Table, read_c81, write_c81
 from rotornlp.aero.inflow import (
     DEFAULT_RADIAL_STATES,
     InflowState,
@@ -19,6 +21,12 @@ from rotornlp.aero.inflow import (
     h_coefficient,
     influence_coefficient,
     shape_function,
+)
+from rotornlp.aero.sections import (
+    SectionCoefficients,
+    SectionSet,
+    section_coefficients,
+    section_data_loads,
 )
 
 __all__ = [
@@ -29,6 +37,14 @@ __all__ = [
     "angle_of_attack",
     "compressible_lift_slope",
     "section_loads",
+    "C81Set",
+    "C81Table",
+    "read_c81",
+    "write_c81",
+    "SectionCoefficients",
+    "SectionSet",
+    "section_coefficients",
+    "section_data_loads",
     "smooth_mach_cap",
     "DEFAULT_RADIAL_STATES",
     "InflowState",
