@@ -5,7 +5,8 @@ Residuals ``[R_beam, R_inflow, R_trim]``:
 
 * R_beam: the intrinsic beam (rotornlp.beam.model) in the rotating frame ``a`` with
   omega_a = Omega a3 and the hub moving at V a3 (axial flight), loaded by the aerodynamic
-  loads of paper eq. 12 evaluated at Gauss points of each element's productive span;
+  loads of the chosen section model (Airfoil.loads: paper eq. 12, or section data or C81 tables
+  with eq. 12's non-circulatory terms) evaluated at Gauss points of each element's productive span;
 * R_inflow: Peters-He m = 0 states in axial flow (rotornlp.aero.inflow), forced by the
   blade lift distribution (generalized forces tau_n^0);
 * R_trim: C_T/sigma - target (``ct_sigma`` trim), C_T/sigma - T_target / (rho pi R^2

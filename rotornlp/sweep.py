@@ -273,7 +273,7 @@ def run_sweep(problem, params: Mapping[str, Sequence], *, optimize: bool = False
     overrides = list(overrides)
     # validate the base problem and every point's paths before anything is sent
     base = apply_overrides(yaml.safe_load(text), overrides)
-    load_problem(base)
+    load_problem(base, source=source)
     points = grid(params, zip_params)
     for point in points:
         for path, value in point.items():

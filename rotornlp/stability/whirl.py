@@ -22,9 +22,11 @@ b_q = beta . e_t (the pitch links on the shaft-fixed swashplate cancel the yoke 
 the blade axis), then pitch-flap coupling dtheta = tan(delta3) b_q (flap up is b_q < 0, so
 delta3 > 0 is flap-up/pitch-down), then the blade pitch theta_0 + twist(r) about e_r.
 
-Aerodynamics: quasi-steady strip theory with rotornlp's section loads (paper eq. 12,
-circulatory terms including the 3/4-chord pitch-rate term, profile drag, eq. 27 Mach
-correction; the non-circulatory terms Vdot3, Omegadot1 are set to zero), relative wind
+Aerodynamics: quasi-steady strip theory with rotornlp's thin-airfoil section loads (paper
+eq. 12, circulatory terms including the 3/4-chord pitch-rate term, profile drag, eq. 27 Mach
+correction; the non-circulatory terms Vdot3, Omegadot1 are set to zero) whatever
+``airfoil.model`` says: the whirl-flutter check is a linear, attached-flow model (the
+section-data model's linear range has the fitted slope instead of airfoil.lift_slope), relative wind
 W = (V + v_i) e_X + (velocity of the section), v_i the uniform momentum-theory induced
 velocity of the trimmed thrust (held constant: no dynamic inflow). The generalized forces are
 the virtual work of the section forces and moments, sum over blades and radial stations of
