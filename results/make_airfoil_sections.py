@@ -2,6 +2,7 @@
 model, the section-data model and the C81 tables written from it.
 
     python results/make_airfoil_sections.py      # -> airfoil_sections.{json,md,png}
+    python results/make_airfoil_sections.py --from-json   # md and png from the JSON only
 
 What is computed (baseline design of problems/xv15.yaml, every number from this run):
 
@@ -186,14 +187,49 @@ def _markdown(data) -> str:
             return f"{r['figure_of_merit']:.4f}" if r["converged"] else "not converged"
         lines.append(f"| {t['ct_sigma']:.2f} | {f(t)} | {f(s)} |")
     sd = [r for r in sweep["section_data"] if r["converged"]]
+    root = [p for p in hover if p["r_R"] < 0.33]
+    root_alpha = (min(p["alpha_deg"] for p in root), max(p["alpha_deg"] for p in root))
+    root_ratio = min(p["cl_over_cl_max"] for p in root)
     best = max(sd, key=lambda r: r["figure_of_merit"])
     lines += ["", f"Section data: F_M peaks at {best['figure_of_merit']:.4f} at C_T/sigma "
               f"{best['ct_sigma']:.2f} of the sweep; the test points are in the plot "
-              "(`airfoil_sections.png`).", ""]
+              "(`airfoil_sections.png`).", "",
+              "## Reading these numbers", "",
+              "* The section-data model (rotornlp/aero/sections.py; coefficients from "
+              "tools/fit_airfoils.py: NeuralFoil with transition forced at 5 % chord for the "
+              "8-18 % sections, c_l,max from Abbott & von Doenhoff, the 28 % and 35 % root "
+              "sections extrapolated) lowers the hover F_M by "
+              f"{b['thin_airfoil']['figure_of_merit'] - b['section_data']['figure_of_merit']:.4f}"
+              " and the cruise eta by "
+              f"{b['thin_airfoil']['eta'] - b['section_data']['eta']:.4f}: profile drag rising "
+              "with the angle (the root runs at high angles in hover, below), compressibility "
+              "drag rise at the cruise tip, and the nose-down c_m0 that turns the elastic twist "
+              "of the CUS blade nose-down. Nothing here is tuned to the rotor test.",
+              "* The angle of attack saw-tooth along the span is the element-constant built-in "
+              "twist of the 12-element model (pitch constant within an element, inflow angle "
+              "falling with r): with a section that stalls, the stall margin is set at each "
+              "element's outboard end.",
+              f"* In hover the root (r/R < 0.33, 24-35 % thick, alpha {root_alpha[0]:.1f}-"
+              f"{root_alpha[1]:.1f} deg) sits on the stall plateau (c_l/c_l,max >= "
+              f"{root_ratio:.2f}); the model holds c_l there up to 30 deg from zero lift "
+              "before the flat-plate blend (an ASSUMPTION standing in for the rotational stall "
+              "delay of a rotating root; a blend at 20 deg gave a second, stalled trim at "
+              "C_T/sigma 0.14).",
+              "* c81 differs from section_data by blending the tables' outputs by t/c where "
+              "section_data blends the coefficients, and by the tables' Mach spacing (0.05) in "
+              "the cruise-tip drag rise.",
+              "* Not modelled: the Reynolds number of the condition (coefficients fitted at "
+              "hover Reynolds numbers; cruise at 25,000 ft has about half of them), tip loss "
+              "(another branch), 3-D stall delay.", ""]
     return "\n".join(lines)
 
 
 def main():
+    if "--from-json" in sys.argv:  # rewrite the md and png from the stored JSON
+        data = json.loads((HERE / "airfoil_sections.json").read_text(encoding="utf-8"))
+        (HERE / "airfoil_sections.md").write_text(_markdown(data), encoding="utf-8")
+        _plot(data, HERE / "airfoil_sections.png")
+        return
     t0 = time.perf_counter()
     data = {"baselines": baselines(), "hover_sweep": hover_sweep(), "test": test_points(),
             "paper": PAPER}
