@@ -66,6 +66,7 @@ class RotorModel:
         self.conditions = {
             c.name: ConditionModel(self.geometry, self.airfoil, operating(c),
                                    inflow_states=problem.inflow.radial_states,
+                                   tip_loss=problem.inflow.tip_loss,
                                    gauss_points=gauss_points)
             for c in problem.conditions
         }

@@ -43,6 +43,7 @@ import numpy as np
 import yaml
 
 from rotornlp.aero.atmosphere import MAXIMUM_ALTITUDE, MINIMUM_ALTITUDE, standard_atmosphere
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS
 from rotornlp.errors import ProblemError
 from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
 from rotornlp.section.laminate import Material
@@ -189,7 +190,7 @@ SCHEMA: dict = {
             "metric": LEAF,
         }
     },
-    "inflow": {"radial_states": LEAF},
+    "inflow": {"radial_states": LEAF, "tip_loss": LEAF},
     "objective": {"weights": {"*": LEAF}},
     "constraints": {
         "blade_mass_max_kg": LEAF,
@@ -590,9 +591,12 @@ class Condition:
 
 @dataclass(frozen=True)
 class Inflow:
-    """Peters-He finite-state inflow: number of axisymmetric (m = 0) radial states."""
+    """Peters-He finite-state inflow: number of axisymmetric (m = 0) radial states, and the
+    finite-blade tip loss applied at the blade ('prandtl' or 'none', rotornlp.aero.tip_loss;
+    'none' when the key is absent: the paper's model)."""
 
     radial_states: int
+    tip_loss: str = "none"
 
 
 @dataclass(frozen=True)
@@ -1575,7 +1579,10 @@ def _validate(doc: dict, source: str | None) -> Problem:
     # -- conditions, inflow, objective, constraints -----------------------------------------
     conditions = _conditions(root.mapping("conditions"), radius, solidity, airfoil.mach_cap)
     names = tuple(c.name for c in conditions)
-    inflow = Inflow(root.mapping("inflow").integer("radial_states", ge=1, le=30))
+    inflow_node = root.mapping("inflow")
+    inflow = Inflow(inflow_node.integer("radial_states", ge=1, le=30),
+                    inflow_node.choice("tip_loss", TIP_LOSS_MODELS, required=False,
+                                       default="none"))
 
     w = root.mapping("objective").mapping("weights")
     _named_subset(w, names)

@@ -24,6 +24,10 @@ of the deformed element, consistent with the element-constant V and Omega):
     V_B(xi) = V_i + C^{Ba} omega_a x (xi - 1/2)(L b1 + u_r - u_l) + C^{Ba}(xi - 1/2)(u_r' - u_l')
     W_B(xi) = V_B(xi) + lambda(r) Omega R C^{Ba} a3      (paper eq. 13; lambda positive down)
 
+lambda(r) is the Peters-He (disk) inflow, or with ``tip_loss='prandtl'`` the blade-local
+lambda_disk / F with Prandtl's finite-blade factor F (rotornlp.aero.tip_loss; the loading
+that drives the inflow states is that of the blade, not scaled by F).
+
 The loads f_B, m_B (N/m, N m/m) are rotated to ``a`` and lumped to the element ends with the
 linear test functions (weights 1 - xi and xi).
 
@@ -45,6 +49,7 @@ import numpy as np
 
 from rotornlp.aero.airfoil import angle_of_attack, section_loads
 from rotornlp.aero.inflow import PetersHe
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS, blade_inflow
 from rotornlp.beam.kinematics import blade_section_orientation, rotation_matrix
 from rotornlp.beam.model import Beam, BeamProperties, ExternalLoads
 
@@ -168,11 +173,14 @@ class ConditionModel:
     operating: Operating
     inflow_states: int = 6
     gauss_points: int = 3
+    tip_loss: str = "none"
     beam: Beam = field(init=False)
     inflow: PetersHe = field(init=False)
     layout: ConditionLayout = field(init=False)
 
     def __post_init__(self):
+        if self.tip_loss not in TIP_LOSS_MODELS:
+            raise ValueError(f"tip_loss must be one of {TIP_LOSS_MODELS}, got {self.tip_loss!r}")
         self.beam = Beam(self.geometry.n_elements, root="clamped")
         self.inflow = PetersHe(radial_states=self.inflow_states, harmonics=(0,))
         self.layout = ConditionLayout(self.beam.n_states, self.inflow.n_states)
@@ -233,6 +241,14 @@ class ConditionModel:
                                                     xdot_parts["u"][:, i]))
         return v_b, parts["Omega"][:, i], c_aB
 
+    def _blade_inflow(self, lambda_disk, r_bar: float):
+        """Induced inflow at the blade section from the disk (Peters–He) inflow at r/R:
+        lambda_disk / F with Prandtl's tip-loss factor (``tip_loss`` 'prandtl',
+        rotornlp.aero.tip_loss), lambda_disk with 'none'."""
+        op, g = self.operating, self.geometry
+        lambda_f = op.airspeed / (op.omega * g.radius)
+        return blade_inflow(lambda_disk, r_bar, lambda_f, g.blades, self.tip_loss)
+
     def _radial(self, point: _QuadraturePoint) -> float:
         """r/R of a quadrature point (projected on the disk plane)."""
         return point.radius * np.cos(self.geometry.precone) / self.geometry.radius
@@ -274,6 +290,7 @@ class ConditionModel:
             lam = self.inflow.induced_inflow(a, r_bar)
             if extra_inflow is not None:
                 lam = lam + extra_inflow[k]
+            lam = self._blade_inflow(lam, r_bar)
             wind = v_b + lam * omega_r * (c_aB.T @ ca.DM([0, 0, 1]))
             if xdot_parts is not None:
                 span_offset = (point.xi - 0.5) * props.lengths[i]
@@ -462,7 +479,8 @@ class ConditionModel:
         parts = self.beam.unpack(x)
         props = self.beam_properties(structure, z[self.layout.collective])
         v_b, _, c_aB = self._point_kinematics(parts, props, point)
-        lam = self.inflow.induced_inflow(z[self.layout.inflow], self._radial(point))
+        r_bar = self._radial(point)
+        lam = self._blade_inflow(self.inflow.induced_inflow(z[self.layout.inflow], r_bar), r_bar)
         wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
         return angle_of_attack(wind[1], wind[2])
 

@@ -35,7 +35,7 @@ def condition_at_speed(cm: ConditionModel, omega: float) -> ConditionModel:
     """The condition model at another rotor speed (same geometry, airfoil, inflow states,
     quadrature, airspeed, density and trim target)."""
     return ConditionModel(cm.geometry, cm.airfoil, replace(cm.operating, omega=float(omega)),
-                          inflow_states=cm.inflow.radial_counts[0],
+                          inflow_states=cm.inflow.radial_counts[0], tip_loss=cm.tip_loss,
                           gauss_points=cm.gauss_points)
 
 

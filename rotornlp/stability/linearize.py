@@ -178,7 +178,7 @@ def gimbal_condition(cm: ConditionModel) -> ConditionModel:
     """The condition model of the blade with the hub segment (same airfoil, operating point,
     inflow and quadrature)."""
     return ConditionModel(gimbal_geometry(cm.geometry), cm.airfoil, cm.operating,
-                          inflow_states=cm.inflow.radial_counts[0],
+                          inflow_states=cm.inflow.radial_counts[0], tip_loss=cm.tip_loss,
                           gauss_points=cm.gauss_points)
 
 
