@@ -163,7 +163,13 @@ conditions:
 # the loads, rotornlp.model): baseline F_M 0.8935 / 0.8944 / 0.8946 / 0.8945 with 8 / 12 / 16 /
 # 20 states. With fewer than ~16 states the twist optimization exploits the coarse inflow: a
 # saw-tooth twist whose element-scale loading the inflow cannot see (results/paper_comparison.md).
-inflow: {radial_states: 16}
+# ASSUMPTION: Prandtl's finite-blade tip loss on top of Peters-He (rotornlp.aero.tip_loss: the
+# blade sees lambda_disk / F). Peters-He is an actuator disk (infinitely many blades); the XV-15
+# has three. The paper states no tip loss (its model is `tip_loss: none`, which reproduces the
+# paper's stated section model). Effect on the baseline (thin airfoil, c_d0 0.008): hover F_M
+# 0.8946 -> 0.8340, cruise eta 0.8868 -> 0.8637; an independent BEM with the same tip-loss
+# form agrees (results/tip_loss_bem.md).
+inflow: {radial_states: 16, tip_loss: prandtl}
 
 # DATA: K1 = K2 = 0.5 (paper).
 objective:

@@ -155,6 +155,7 @@ def test_stiff_blade_agrees_with_bemt(name):
     cond.pop("ct_sigma")
     cond["trim"] = "collective"
     cond["collective_deg"] = 12.0 if name == "hover" else 51.0
+    doc["inflow"]["tip_loss"] = "none"  # the BEMT below has no tip loss
     problem = load_problem(doc)
     model = RotorModel(problem)
     design = baseline_design(problem)

@@ -49,7 +49,7 @@ Smoothness (everything Newton and Ipopt may visit):
   inside r < 1, so acos, its derivative 1/sqrt(1 - exp(-2f)) and 1/F are bounded on the whole
   variable space: no smoothing is needed there. :func:`prandtl_factor` refuses r >= 1 - 1e-9
   and r <= 0 (a point at the tip itself would have F = 0: infinite induced velocity).
-  The outermost Gauss point of the XV-15 mesh is r = 0.99955 with F ~ 0.1 (hover).
+  The outermost Gauss point of the XV-15 mesh is r = 0.99648 (F = 0.24 in hover).
 * F -> 1 inboard (f -> infinity: exp(-f) underflows to 0 smoothly, acos(0) = pi/2).
 
 Dynamic residual: the factor is evaluated in ConditionModel.aerodynamic_loads from the
