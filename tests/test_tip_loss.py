@@ -91,3 +91,28 @@ def test_bad_tip_loss_key_is_a_one_line_error():
     assert out.returncode == 2
     assert "inflow.tip_loss" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_dynamic_residual_carries_the_tip_loss():
+    # the stability stage linearizes dynamic_residual: with zdot = 0 it must equal the steady
+    # residual with the tip loss (F evaluated from the current states, not frozen), and the
+    # derived condition models (gimbal hub segment, other rotor speed) keep the switch
+    from rotornlp.blade import baseline_design
+    from rotornlp.model import RotorModel
+    from rotornlp.stability.fan import condition_at_speed
+    from rotornlp.stability.linearize import gimbal_condition
+
+    problem = load_problem(PROBLEM)
+    model = RotorModel(problem)
+    cm = model.conditions["hover"]
+    assert cm.tip_loss == "prandtl"
+    props = model.blade.properties(baseline_design(problem))
+    z = ca.DM(cm.initial_guess(props.structure))
+    steady = np.array(cm.residual(z, props.structure)).ravel()
+    dynamic = np.array(cm.dynamic_residual(z, ca.DM.zeros(z.numel()), props.structure)).ravel()
+    assert np.allclose(steady, dynamic, rtol=1e-13, atol=1e-9)
+    none = RotorModel(load_problem(PROBLEM, ["inflow.tip_loss=none"])).conditions["hover"]
+    steady_none = np.array(none.residual(z, props.structure)).ravel()
+    assert not np.allclose(steady, steady_none)  # the switch reaches the residual
+    assert gimbal_condition(cm).tip_loss == "prandtl"
+    assert condition_at_speed(cm, 50.0).tip_loss == "prandtl"
