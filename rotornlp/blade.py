@@ -274,6 +274,7 @@ class BladeModel:
         return box_inside_airfoil_margins(
             design.box_width, design.box_height, p.box_center_x2, p.chord, p.thickness_ratio,
             clearance=p.constraints.box_clearance,
+            thickness_form=p.constraints.box_thickness_form,
         )
 
     def thin_wall_ratios(self, design: BladeDesign):

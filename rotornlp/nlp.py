@@ -323,7 +323,8 @@ class SandProblem:
         if set(c_old.alpha_075_max) != set(c.alpha_075_max) or \
                 c_old.tsai_wu_elements != c.tsai_wu_elements or \
                 c_old.box_inside_airfoil != c.box_inside_airfoil or \
-                c_old.box_clearance != c.box_clearance:
+                c_old.box_clearance != c.box_clearance or \
+                c_old.box_thickness_form != c.box_thickness_form:
             raise ValueError("update: the set of constraints changed (rebuild)")
         for v_old, v_new in zip(old.design.variables, problem.design.variables, strict=True):
             if not v_old.free and not np.array_equal(np.asarray(v_old.initial),

@@ -45,7 +45,11 @@ import yaml
 from rotornlp.aero.atmosphere import MAXIMUM_ALTITUDE, MINIMUM_ALTITUDE, standard_atmosphere
 from rotornlp.aero.tip_loss import TIP_LOSS_MODELS
 from rotornlp.errors import ProblemError
-from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
+from rotornlp.section.geometry import (
+    THICKNESS_FORMS,
+    box_inside_airfoil_margins,
+    thin_wall_ratios,
+)
 from rotornlp.section.laminate import Material
 from rotornlp.section.thinwall import (
     BALANCED_FAMILIES,
@@ -196,7 +200,7 @@ SCHEMA: dict = {
         "blade_mass_max_kg": LEAF,
         "autorotational_inertia_min_kg_m2": LEAF,
         "thin_wall_ratio_max": LEAF,
-        "box_inside_airfoil": {"enforce": LEAF, "clearance_m": LEAF},
+        "box_inside_airfoil": {"enforce": LEAF, "clearance_m": LEAF, "thickness_form": LEAF},
         "alpha_075_max_deg": {"*": LEAF},
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
@@ -685,7 +689,8 @@ class Constraints:
 
     blade_mass_max (kg); autorotational_inertia_min (kg m^2, per blade, about the shaft);
     thin_wall_ratio_max (t_h/H and t_v/W, see geometry.thin_wall_ratios); box_inside_airfoil
-    with skin ``box_clearance`` (m); alpha_075_max: condition -> angle of attack limit at 0.75R
+    with skin ``box_clearance`` (m) under the airfoil envelope ``box_thickness_form`` (naca64 |
+    naca4, rotornlp.section.geometry); alpha_075_max: condition -> angle of attack limit at 0.75R
     (rad); tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
     eigenvalue real parts <= stability_max_real_part (1/s); shaft_torque_max: condition ->
     rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor, rotornlp.rotor);
@@ -705,6 +710,7 @@ class Constraints:
     shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
     frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
+    box_thickness_form: str = "naca4"  # envelope of the box-inside-airfoil check
 
 
 @dataclass(frozen=True)
@@ -1430,6 +1436,17 @@ def _bounds(node: _Node, key: str, factor: float, size: int) -> tuple[np.ndarray
     return lower, upper
 
 
+def _box_thickness_form(root: _Node) -> str:
+    """constraints.box_inside_airfoil.thickness_form: naca64 | naca4 (default naca4, the
+    envelope of earlier versions)."""
+    k = root.mapping("constraints", required=False)
+    raw = k.value.get("box_inside_airfoil") if isinstance(k.value, dict) else None
+    if not isinstance(raw, dict):
+        return "naca4"
+    return k.mapping("box_inside_airfoil").choice("thickness_form", THICKNESS_FORMS,
+                                                  required=False, default="naca4")
+
+
 def _validate(doc: dict, source: str | None) -> Problem:
     _check_keys(doc, SCHEMA, "")
     root = _Node(doc)
@@ -1542,7 +1559,8 @@ def _validate(doc: dict, source: str | None) -> Problem:
                 f"two vertical walls ({2e3 * t_v[i]:.2f} mm) fill the box width "
                 f"({1e3 * width[i]:.2f} mm)",
             )
-    margins = box_inside_airfoil_margins(width, height, center, chord, thickness_ratio)
+    margins = box_inside_airfoil_margins(width, height, center, chord, thickness_ratio,
+                                         thickness_form=_box_thickness_form(root))
     margins = np.atleast_2d(margins)
     for i in range(n):
         if np.min(margins[i]) < 0.0:
@@ -1646,6 +1664,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
         shaft_torque_max=torque_max,
         tip_mach_max=tip_mach_max,
         frequency_placement=_frequency_placement(k, names),
+        box_thickness_form=_box_thickness_form(root),
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max

@@ -228,13 +228,15 @@ def check_report(problem: Problem) -> str:
         box_inside_airfoil_margins(
             problem.box_width, problem.box_height, problem.box_center_x2, problem.chord,
             problem.thickness_ratio, clearance=c.box_clearance,
+            thickness_form=c.box_thickness_form,
         )
     )
     worst = float(np.min(margins))
     where = int(np.unravel_index(np.argmin(margins), margins.shape)[0])
     state = "enforced" if c.box_inside_airfoil else "not enforced"
     add(
-        f"  box inside airfoil ({state}, clearance {1e3 * c.box_clearance:g} mm): smallest "
+        f"  box inside airfoil ({state}, {c.box_thickness_form} envelope, clearance "
+            f"{1e3 * c.box_clearance:g} mm): smallest "
         f"margin {1e3 * worst:.2f} mm (element {where}): {_verdict(worst >= 0.0)}"
     )
     ratios = np.atleast_2d(

@@ -96,7 +96,14 @@ def _annulus(rotor: Rotor, flight: Flight, r, tip_loss: bool, swirl: bool, momen
         F, dt, _, _ = element(v_m, w_m)
         return dt - mass_flux(v_m, F) * v_m
 
-    lower = -0.45 * V if V > 0 else 1e-9
+    def lower(w_m):
+        # windmilling annuli (cruise, inboard) have v_m < 0; keep the mass flux positive:
+        # V + v_m > 0 (mean form) or V + v_m / F > 0 (blade form; F(v_m) >= F(0) for v_m < 0)
+        if V == 0:
+            return 1e-9
+        if momentum == "mean" or not tip_loss:
+            return -0.45 * V
+        return -0.45 * V * factor(0.0, w_m)
 
     def upper(w_m):
         # the largest of 80, 40, 20, ... m/s where the balance is finite and negative (beyond
@@ -109,7 +116,7 @@ def _annulus(rotor: Rotor, flight: Flight, r, tip_loss: bool, swirl: bool, momen
         return v
 
     def axial(w_m):
-        return brentq(thrust_balance, lower, upper(w_m), args=(w_m,), xtol=1e-13)
+        return brentq(thrust_balance, lower(w_m), upper(w_m), args=(w_m,), xtol=1e-13)
 
     def torque_balance(w_m):
         v_m = axial(w_m)
