@@ -15,7 +15,7 @@ import pytest
 
 from rotornlp.aero.tip_loss import blade_inflow, prandtl_factor
 from rotornlp.analysis import solve_analysis
-from rotornlp.problem import load_problem
+from rotornlp.problem import load_problem, read_document
 
 PROBLEM = "problems/xv15.yaml"
 
@@ -75,10 +75,34 @@ def test_blade_inflow_derivatives_match_finite_differences(lam):
         assert np.all(np.isfinite(np.array(hess(x0))))
 
 
+# the box and fixed-mass calibration of problems/xv15.yaml on main at 4f7215f (4-digit envelope),
+# before results/make_baseline_box.py rebuilt them for the 64-series envelope
+MAIN_BOX_HEIGHT = [0.0940, 0.0721, 0.0616, 0.0557, 0.0498, 0.0439, 0.0397, 0.0355, 0.0314,
+                   0.0273, 0.0233, 0.0192]
+MAIN_WALLS = [0.00752, 0.00577, 0.00493, 0.00446, 0.00398, 0.00351, 0.00318, 0.00284, 0.00251,
+              0.00218, 0.00186, 0.00154]
+MAIN_DISTRIBUTED = [4.343, 3.969] + [3.731] * 10
+MAIN_LUMPED = 24.31
+
+
+def main_problem(tip_loss: str = "none"):
+    """problems/xv15.yaml with main's box, calibration and envelope (the paper's model with
+    ``tip_loss='none'``)."""
+    doc = read_document(PROBLEM)
+    box = doc["section"]["box"]
+    box["height_m"] = MAIN_BOX_HEIGHT
+    box["wall_thickness_horizontal_m"] = box["wall_thickness_vertical_m"] = MAIN_WALLS
+    doc["section"]["fixed_mass"]["distributed_kg_m"] = MAIN_DISTRIBUTED
+    doc["section"]["fixed_mass"]["lumped"][0]["mass_kg"] = MAIN_LUMPED
+    doc["constraints"]["box_inside_airfoil"]["thickness_form"] = "naca4"
+    doc["inflow"]["tip_loss"] = tip_loss
+    return load_problem(doc)
+
+
 def test_none_reproduces_the_stored_baseline():
     # the same equations as before the switch existed: only rounding (Newton converges to a
     # scaled residual < 1e-14), so 1e-10
-    res = solve_analysis(load_problem(PROBLEM, ["inflow.tip_loss=none"]))
+    res = solve_analysis(main_problem("none"))
     assert res.conditions["hover"].outputs["figure_of_merit"] == pytest.approx(
         STORED_FIGURE_OF_MERIT, abs=1e-10)
     assert res.conditions["cruise"].outputs["eta"] == pytest.approx(STORED_ETA, abs=1e-10)
