@@ -98,12 +98,13 @@ def test_problem_box_is_the_rule_with_naca64():
     assert np.allclose(p.box_height, rule["height_m"], atol=1e-12)
     assert np.allclose(p.wall_thickness_horizontal, rule["wall_thickness_m"], atol=1e-12)
     assert np.allclose(p.wall_thickness_vertical, rule["wall_thickness_m"], atol=1e-12)
-    # inside the allowance: the front corners by 2.5 % of H (95 % of the largest height) less
-    # the floor to 0.1 mm, i.e. between 0.025 H - 0.05 mm and 0.025 H
+    # inside the allowance: H = 0.95 H_max - d (floor, 0 <= d < 0.1 mm) leaves the front
+    # corners (H_max - H)/2 = (1/0.95 - 1) H/2 + d/(2 0.95) beyond the 2 mm
     front = rule["margins"][:, 0]
     height = rule["height_m"]
-    assert np.all(front >= 0.025 * height - 5e-5 - 1e-12)
-    assert np.all(front <= 0.025 * height + 1e-12)
+    spare = (1.0 / 0.95 - 1.0) * height / 2.0
+    assert np.all(front >= spare - 1e-12)
+    assert np.all(front < spare + 1e-4 / (2 * 0.95))
 
 
 def test_calibrated_baseline_meets_paper_table_1():
