@@ -163,7 +163,8 @@ def nlp_key(problem) -> tuple:
         c, blade_mass_max=c.blade_mass_max is not None,
         autorotational_inertia_min=c.autorotational_inertia_min is not None,
         thin_wall_ratio_max=c.thin_wall_ratio_max is not None,
-        tsai_wu_max=c.tsai_wu_max is not None, alpha_075_max=tuple(sorted(c.alpha_075_max)))
+        tsai_wu_max=c.tsai_wu_max is not None, alpha_075_max=tuple(sorted(c.alpha_075_max)),
+        alpha_max=tuple(sorted(c.alpha_max)))
     return _freeze(fields)
 
 
@@ -1229,6 +1230,8 @@ class RotorProblem:
             limits.append(f"thin wall <= {k.thin_wall_ratio_max:g}")
         for n, a in k.alpha_075_max.items():
             limits.append(f"alpha_0.75({n}) <= {math.degrees(a):g} deg")
+        for n, a in k.alpha_max.items():
+            limits.append(f"alpha({n}) <= {math.degrees(a):g} deg along the span")
         if k.tsai_wu_max is not None:
             limits.append(f"Tsai-Wu <= {k.tsai_wu_max:g}")
         rows.append(("constraints", "; ".join(limits) or "none"))

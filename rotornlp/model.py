@@ -82,6 +82,9 @@ class RotorModel:
         z = ca.DM(z)
         perf = {k: float(v) for k, v in cm.performance(z, blade_props.structure).items()}
         alpha = float(cm.angle_of_attack_at(z, blade_props.structure, 0.75))
+        alpha_span = np.degrees(np.array(cm.angles_of_attack(z, blade_props.structure)).ravel())
+        stations = cm.quadrature_radii
+        worst = int(np.argmax(alpha_span))
         parts = cm.beam.unpack(z[cm.layout.beam])
         theta = np.array(parts["theta"])
         axis = cm.blade_axis()
@@ -103,6 +106,9 @@ class RotorModel:
             "torque_Nm": perf["torque"],
             "power_W": perf["power"],
             "alpha_075_deg": float(np.degrees(alpha)),
+            "alpha_max_deg": float(alpha_span[worst]),
+            "alpha_max_r_R": float(stations[worst]),
+            "alpha_span": {"r_R": stations.tolist(), "deg": alpha_span.tolist()},
             "tip_elastic_twist_deg": float(np.degrees(twist_points[-1])),
             "tip_displacement_m": u[:, -1].tolist(),
             "inflow": {"r_R": inflow_r.tolist(), "lambda": inflow},

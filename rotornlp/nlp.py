@@ -94,6 +94,7 @@ class ConstraintBlock:
     kind: str  # "equality" | "inequality"
     limit: float | None = None
     description: str = ""
+    row_labels: tuple = ()  # optional, one per row (e.g. "r/R 0.962"), for the worst-row report
 
 
 @dataclass
@@ -128,6 +129,7 @@ def constraint_path(block_name: str) -> str:
     if block_name in _CONSTRAINT_PATHS:
         return _CONSTRAINT_PATHS[block_name]
     for prefix, path in (("alpha_075_", "constraints.alpha_075_max_deg."),
+                         ("alpha_span_", "constraints.alpha_max_deg."),
                          ("tip_mach_", "constraints.tip_mach_max."),
                          ("shaft_torque_", "constraints.shaft_torque_max_N_m"),
                          ("tsai_wu_", "constraints.tsai_wu_max")):
@@ -321,6 +323,7 @@ class SandProblem:
             if (getattr(c_old, key) is None) != (getattr(c, key) is None):
                 raise ValueError(f"update: constraint {key} added or removed (rebuild)")
         if set(c_old.alpha_075_max) != set(c.alpha_075_max) or \
+                set(c_old.alpha_max) != set(c.alpha_max) or \
                 c_old.tsai_wu_elements != c.tsai_wu_elements or \
                 c_old.box_inside_airfoil != c.box_inside_airfoil or \
                 c_old.box_clearance != c.box_clearance or \
@@ -362,6 +365,9 @@ class SandProblem:
             block.limit, block.upper = c.thin_wall_ratio_max, np.full(k, c.thin_wall_ratio_max)
         elif block.name.startswith("alpha_075_"):
             limit = c.alpha_075_max[block.name[len("alpha_075_"):]]
+            block.limit, block.upper = limit, np.full(k, limit)
+        elif block.name.startswith("alpha_span_"):
+            limit = c.alpha_max[block.name[len("alpha_span_"):]]
             block.limit, block.upper = limit, np.full(k, limit)
         elif block.name.startswith("tsai_wu_"):
             block.limit, block.upper = c.tsai_wu_max, np.full(k, c.tsai_wu_max)
@@ -432,6 +438,18 @@ class SandProblem:
             blocks.append(ConstraintBlock(f"alpha_075_{name}", alpha, np.full(1, -np.inf),
                                           np.full(1, limit), np.ones(1), "inequality", limit,
                                           f"{name}: angle of attack at 0.75R (rad)"))
+        for name in self.condition_names:
+            limit = (c.alpha_max or {}).get(name)
+            if limit is None:
+                continue
+            cm = self.condition_models[name]
+            alpha = cm.angles_of_attack(states[name], blade_props.structure)
+            k = alpha.numel()
+            labels = tuple(f"r/R {r:.3f}" for r in cm.quadrature_radii)
+            blocks.append(ConstraintBlock(
+                f"alpha_span_{name}", alpha, np.full(k, -np.inf), np.full(k, limit), np.ones(k),
+                "inequality", limit, f"{name}: angle of attack at every aerodynamic station (rad)",
+                row_labels=labels))
         for name in self.condition_names:
             cm = self.condition_models[name]
             limit = c.shaft_torque_max.get(name)
@@ -684,4 +702,8 @@ class SandProblem:
                 "active": bool(np.any(np.abs(lam) > 1e-8) or gap[worst] < 1e-7),
                 "description": block.description,
             }
+            if block.row_labels:
+                out[block.name]["where"] = block.row_labels[worst]
+                out[block.name]["active_rows"] = int(np.sum((np.abs(lam) > 1e-8) |
+                                                            (gap < 1e-7)))
         return out

@@ -202,6 +202,7 @@ SCHEMA: dict = {
         "thin_wall_ratio_max": LEAF,
         "box_inside_airfoil": {"enforce": LEAF, "clearance_m": LEAF, "thickness_form": LEAF},
         "alpha_075_max_deg": {"*": LEAF},
+        "alpha_max_deg": {"*": LEAF},
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
         "stability": {"enforce": LEAF, "max_real_part": LEAF},
@@ -691,7 +692,8 @@ class Constraints:
     thin_wall_ratio_max (t_h/H and t_v/W, see geometry.thin_wall_ratios); box_inside_airfoil
     with skin ``box_clearance`` (m) under the airfoil envelope ``box_thickness_form`` (naca64 |
     naca4, rotornlp.section.geometry); alpha_075_max: condition -> angle of attack limit at 0.75R
-    (rad); tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
+    (rad); alpha_max: condition -> the same kind of limit at every aerodynamic station (rad);
+    tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
     eigenvalue real parts <= stability_max_real_part (1/s); shaft_torque_max: condition ->
     rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor, rotornlp.rotor);
     tip_mach_max: condition -> limit on the helical tip Mach sqrt((Omega R)^2 + V^2)/a.
@@ -711,6 +713,7 @@ class Constraints:
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
     frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
     box_thickness_form: str = "naca4"  # envelope of the box-inside-airfoil check
+    alpha_max: Mapping[str, float] = field(default_factory=dict)  # rad, every station
 
 
 @dataclass(frozen=True)
@@ -1625,6 +1628,13 @@ def _validate(doc: dict, source: str | None) -> Problem:
         limit = alpha.number(c, required=False, gt=0.0, le=30.0, unit="deg")
         if limit is not None:
             alpha_max[c] = limit * DEGREE
+    alpha_span = k.mapping("alpha_max_deg", required=False)
+    _named_subset(alpha_span, names)
+    alpha_span_max = {}
+    for c in names:
+        limit = alpha_span.number(c, required=False, gt=0.0, le=30.0, unit="deg")
+        if limit is not None:
+            alpha_span_max[c] = limit * DEGREE
     tsai_wu_elements = _element_indices(k, "tsai_wu_elements", n)
     raw_stab = k.value.get("stability") if isinstance(k.value, dict) else None
     if isinstance(raw_stab, bool) or raw_stab is None:
@@ -1665,6 +1675,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
         tip_mach_max=tip_mach_max,
         frequency_placement=_frequency_placement(k, names),
         box_thickness_form=_box_thickness_form(root),
+        alpha_max=alpha_span_max,
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max

@@ -98,7 +98,13 @@ def write_report(out_dir: Path, result: dict) -> Path:
                   "|---|---|---|---|"]
         for name, c in result["constraints"].items():
             lim = "—" if c.get("limit") is None else f"{c['limit']:.6g}"
-            lines.append(f"| {name} | {c['value']:.6g} | {lim} | {'yes' if c['active'] else ''} |")
+            value = f"{c['value']:.6g}"
+            if c.get("where"):  # a block of many rows: its worst row and how many are active
+                value += f" at {c['where']}"
+            active = "yes" if c["active"] else ""
+            if c.get("active_rows"):
+                active += f" ({c['active_rows']} rows)"
+            lines.append(f"| {name} | {value} | {lim} | {active} |")
     if "kkt" in result:
         k = result["kkt"]["scaled"]
         lines += ["", "## KKT certificate (independent of Ipopt, scaled NLP)", "",

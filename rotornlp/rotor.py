@@ -468,6 +468,16 @@ class ConditionModel:
         perf["eta"] = perf["thrust"] * self.operating.airspeed / perf["power"]
         return perf
 
+    def _angle_at_point(self, parts, props, a, point: _QuadraturePoint):
+        """Section angle of attack (rad) at a point, steady state: the relative wind of
+        :meth:`aerodynamic_loads` (blade-local inflow, tip loss included)."""
+        g = self.geometry
+        v_b, _, c_aB = self._point_kinematics(parts, props, point)
+        r_bar = self._radial(point)
+        lam = self._blade_inflow(self.inflow.induced_inflow(a, r_bar), r_bar)
+        wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
+        return angle_of_attack(wind[1], wind[2])
+
     def angle_of_attack_at(self, z, structure: BladeStructure, r_R: float):
         """Section angle of attack (rad) at r/R, from the deformed-frame relative wind."""
         g = self.geometry
@@ -475,14 +485,21 @@ class ConditionModel:
         i = int(np.clip(np.searchsorted(g.element_edges, radius) - 1, 0, g.n_elements - 1))
         xi = (radius - g.element_edges[i]) / g.element_lengths[i]
         point = _QuadraturePoint(i, xi, 0.0, radius)
-        x = z[self.layout.beam]
-        parts = self.beam.unpack(x)
+        parts = self.beam.unpack(z[self.layout.beam])
         props = self.beam_properties(structure, z[self.layout.collective])
-        v_b, _, c_aB = self._point_kinematics(parts, props, point)
-        r_bar = self._radial(point)
-        lam = self._blade_inflow(self.inflow.induced_inflow(z[self.layout.inflow], r_bar), r_bar)
-        wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
-        return angle_of_attack(wind[1], wind[2])
+        return self._angle_at_point(parts, props, z[self.layout.inflow], point)
+
+    def angles_of_attack(self, z, structure: BladeStructure):
+        """Section angles of attack (rad) at every aerodynamic quadrature point (the stations
+        whose loads drive the beam and the inflow), in the order of :attr:`quadrature_radii`;
+        a CasADi column. The along-span stall rows of rotornlp.nlp (constraints.alpha_max_deg)
+        are built from it; a section-data airfoil model can supply c_l / c_l,max(M) at the
+        same points in its place."""
+        parts = self.beam.unpack(z[self.layout.beam])
+        props = self.beam_properties(structure, z[self.layout.collective])
+        a = z[self.layout.inflow]
+        return ca.vertcat(*[self._angle_at_point(parts, props, a, point)
+                            for point in self._quadrature])
 
     # ---- scaling and initial guess -------------------------------------------------------
     def scales(self, blade_mass: float):

@@ -262,6 +262,8 @@ def check_report(problem: Problem) -> str:
         )
         limit = c.alpha_075_max.get(cond.name)
         alpha = f", alpha_0.75 <= {math.degrees(limit):g} deg" if limit is not None else ""
+        if cond.name in c.alpha_max:
+            alpha += f", alpha <= {math.degrees(c.alpha_max[cond.name]):g} deg at every station"
         if cond.name in c.shaft_torque_max:
             alpha += f", torque <= {c.shaft_torque_max[cond.name]:g} N m"
         if cond.name in c.tip_mach_max:

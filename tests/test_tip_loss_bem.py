@@ -49,7 +49,8 @@ def stiff_peters_he(name: str, tip_loss: str, problem_path: str = PROBLEM) -> di
 
     r_R = cm.quadrature_radii
     a = np.asarray(sol.z[cm.layout.inflow]).ravel()
-    return {"outputs": sol.outputs, "model": cm, "collective": collective,
+    return {"outputs": sol.outputs, "model": cm, "collective": collective, "z": sol.z,
+            "structure": props.structure,
             "pitch_law": pitch_law, "r_R": r_R,
             "lambda_disk": np.asarray(cm.inflow.induced_inflow(a, r_R))}
 

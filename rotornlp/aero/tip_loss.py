@@ -40,9 +40,10 @@ Smoothness (everything Newton and Ipopt may visit):
 * sin phi -> 0 (phi -> 0, e.g. a near-zero-inflow annulus) or < 0 (windmilling, upward
   inflow): sin phi is replaced by s = sqrt(sin^2 phi + eps^2), eps = ``sin_floor`` = 1e-3,
   C-infinity, >= eps, even in sin phi (a windmilling wake is as leaky as a propelling one).
-  Its relative error is sqrt(1 + (eps/sin phi)^2) - 1 ~ eps^2 / (2 sin^2 phi): 1e-4 at the
-  hover tip (sin phi ~ 0.07), 2e-6 in cruise (sin phi ~ 0.6). sin^2 phi is the rational
-  lam^2/(lam^2 + r^2), smooth for r > 0.
+  Its relative error is sqrt(1 + (eps/sin phi)^2) - 1 ~ eps^2 / (2 sin^2 phi): 1e-4 at
+  sin phi = 0.07, 3e-4 at the outermost hover station (sin phi ~ 0.04, where it changes F by
+  1.5e-4 relative and the angle of attack by < 3e-5 rad), 2e-6 in cruise (sin phi ~ 0.6).
+  sin^2 phi is the rational lam^2/(lam^2 + r^2), smooth for r > 0.
 * the acos at its endpoint: exp(-f) -> 1 only as f -> 0, i.e. r -> 1 (s <= sqrt(1 + eps^2)
   bounds f below by Q (1 - r) / (2 r sqrt(1 + eps^2)) > 0). r is the fixed radius of a
   quadrature point (a number, not an unknown), and the blade's Gauss points lie strictly
