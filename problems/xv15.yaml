@@ -170,9 +170,8 @@ conditions:
 # ASSUMPTION: Prandtl's finite-blade tip loss on top of Peters-He (rotornlp.aero.tip_loss: the
 # blade sees lambda_disk / F). Peters-He is an actuator disk (infinitely many blades); the XV-15
 # has three. The paper states no tip loss (its model is `tip_loss: none`, which reproduces the
-# paper's stated section model). Effect on the baseline (thin airfoil, c_d0 0.008): hover F_M
-# 0.8946 -> 0.8340, cruise eta 0.8868 -> 0.8637; an independent BEM with the same tip-loss
-# form agrees (results/tip_loss_bem.md).
+# paper's stated section model). Effect on the baseline and the check against an independent
+# BEM with swirl and tip loss: results/tip_loss_bem.md (python results/make_tip_loss_bem.py).
 inflow: {radial_states: 16, tip_loss: prandtl}
 
 # DATA: K1 = K2 = 0.5 (paper).
@@ -192,6 +191,16 @@ constraints:
   # -> 6 deg limit. The baseline needs ~7.5 deg (hover, mean c_l = 6 C_T/sigma = 0.78) and
   # ~2.5 deg (cruise, c_l ~0.28), so neither limit is active at the start.
   alpha_075_max_deg: {hover: 10.0, cruise: 6.0}
+  # Option (off here): the same per-condition limits at EVERY aerodynamic station (the 72 Gauss
+  # points of the loads; rotornlp.nlp block alpha_span_<condition>, reported at its worst
+  # station), e.g. --set constraints.alpha_max_deg.hover=10
+  # --set constraints.alpha_max_deg.cruise=6.
+  # Off by default because the paper's fixed-twist studies cannot meet it: the baseline twist
+  # puts the inboard hover sections far above 10 deg, so a ply-only study with it is
+  # infeasible. For studies with the twist free it is the physically meaningful limit (without
+  # it the 73-variable optimum runs inboard sections far beyond stall):
+  # results/alpha_span.md (python results/make_alpha_span.py).
+  # alpha_max_deg: {hover: 10.0, cruise: 6.0}
   tsai_wu_max: 1.0                         # DATA: Tsai-Wu at the blade root (paper) <= 1
   tsai_wu_elements: root
   stability: {enforce: false}              # paper: checked at the end (a post-check here)

@@ -73,3 +73,17 @@ def test_along_span_block_and_worst_station_report():
     assert hover["value"] == pytest.approx(
         math.radians(baseline.conditions["hover"].outputs["alpha_max_deg"]), abs=1e-12)
     assert not hover["active"]
+
+
+def test_bad_along_span_limit_is_a_one_line_error():
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "rotornlp.solve", PROBLEM, "--check", "--set",
+         "constraints.alpha_max_deg.hover=45"], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "constraints.alpha_max_deg.hover" in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    # off in the problem file (the paper's fixed-twist studies cannot meet it)
+    assert load_problem(PROBLEM).constraints.alpha_max == {}
