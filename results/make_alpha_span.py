@@ -1,6 +1,7 @@
 """Angle of attack along the span at the SAND optima, with and without the along-span limit.
 
-    python results/make_alpha_span.py      # ~5 minutes (three optimizations)
+    python results/make_alpha_span.py              # ~5 minutes (three optimizations)
+    python results/make_alpha_span.py --markdown   # the table again from alpha_span.json
 
 writes ``alpha_span.json`` and ``alpha_span.md``: the 73-variable main job of
 problems/xv15.yaml (stability post-check skipped) with the paper's 0.75R limits only and with
@@ -60,6 +61,8 @@ def markdown(data: dict) -> str:
              "|---|---|---|---|---|---|---|---|---|---|"]
     for key, rec in data.items():
         objective = "—" if rec["objective"] is None else f"{rec['objective']:.4f}"
+        if not rec["conditions"]:
+            lines.append(f"| {key} | {rec['status']} | {objective} | — | — | — | — | — | — | — |")
         for name, c in rec["conditions"].items():
             lines.append(
                 f"| {key} | {rec['status']} | {objective} | {name} | {c['metric']:.4f} | "
@@ -80,4 +83,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["--markdown"]:  # rewrite the table from the stored JSON
+        (HERE / "alpha_span.md").write_text(
+            markdown(json.loads((HERE / "alpha_span.json").read_text())))
+    else:
+        main()
