@@ -60,7 +60,9 @@ def markdown(data: dict) -> str:
              " min alpha (r/R) | collective 0.75R | tip elastic twist |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for key, rec in data.items():
-        objective = "—" if rec["objective"] is None else f"{rec['objective']:.4f}"
+        # an iterate that is not optimal has no objective worth printing
+        objective = ("—" if rec["objective"] is None or rec["status"] != "optimal"
+                     else f"{rec['objective']:.4f}")
         if not rec["conditions"]:
             lines.append(f"| {key} | {rec['status']} | {objective} | — | — | — | — | — | — | — |")
         for name, c in rec["conditions"].items():
