@@ -1,5 +1,6 @@
 """Aerodynamic stage: standard atmosphere, thin-airfoil section loads (paper eqs. 12, 27) and
-Peters–He finite-state inflow in axial flow (paper eqs. 14-17).
+Peters–He finite-state inflow in axial flow (paper eqs. 14-17), with an optional Prandtl
+finite-blade tip loss at the blade (rotornlp.aero.tip_loss).
 
 Every function accepts floats/numpy and CasADi SX/MX through the same code path.
 """
@@ -20,6 +21,7 @@ from rotornlp.aero.inflow import (
     influence_coefficient,
     shape_function,
 )
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS, blade_inflow, prandtl_factor
 
 __all__ = [
     "FT",
@@ -37,4 +39,7 @@ __all__ = [
     "h_coefficient",
     "influence_coefficient",
     "shape_function",
+    "TIP_LOSS_MODELS",
+    "blade_inflow",
+    "prandtl_factor",
 ]
