@@ -162,13 +162,15 @@ def _total_lines(problem: Problem, sections: list[dict]) -> list[str]:
         box_inside_airfoil_margins(
             problem.box_width, problem.box_height, problem.box_center_x2, problem.chord,
             problem.thickness_ratio, clearance=c.box_clearance,
+            thickness_form=c.box_thickness_form,
         )
     )
     worst = float(np.min(margins))
     where = int(np.unravel_index(np.argmin(margins), margins.shape)[0])
     state = "enforced" if c.box_inside_airfoil else "not enforced"
     add(
-        f"  box inside airfoil ({state}, clearance {1e3 * c.box_clearance:g} mm): smallest "
+        f"  box inside airfoil ({state}, {c.box_thickness_form} envelope, clearance "
+        f"{1e3 * c.box_clearance:g} mm): smallest "
         f"margin {1e3 * worst:.2f} mm (element {where}): {_verdict(worst >= 0.0)}"
     )
     ratios = np.atleast_2d(
@@ -201,6 +203,8 @@ def _condition_lines(problem: Problem) -> list[str]:
         )
         limit = c.alpha_075_max.get(cond.name)
         alpha = f", alpha_0.75 <= {math.degrees(limit):g} deg" if limit is not None else ""
+        if cond.name in c.alpha_max:
+            alpha += f", alpha <= {math.degrees(c.alpha_max[cond.name]):g} deg at every station"
         if cond.name in c.shaft_torque_max:
             alpha += f", torque <= {c.shaft_torque_max[cond.name]:g} N m"
         if cond.name in c.tip_mach_max:

@@ -43,8 +43,13 @@ import numpy as np
 import yaml
 
 from rotornlp.aero.atmosphere import MAXIMUM_ALTITUDE, MINIMUM_ALTITUDE, standard_atmosphere
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS
 from rotornlp.errors import ProblemError
-from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
+from rotornlp.section.geometry import (
+    THICKNESS_FORMS,
+    box_inside_airfoil_margins,
+    thin_wall_ratios,
+)
 from rotornlp.section.laminate import Material
 from rotornlp.section.thinwall import (
     BALANCED_FAMILIES,
@@ -221,14 +226,15 @@ SCHEMA: dict = {
             "metric": LEAF,
         }
     },
-    "inflow": {"radial_states": LEAF},
+    "inflow": {"radial_states": LEAF, "tip_loss": LEAF},
     "objective": {"weights": {"*": LEAF}},
     "constraints": {
         "blade_mass_max_kg": LEAF,
         "autorotational_inertia_min_kg_m2": LEAF,
         "thin_wall_ratio_max": LEAF,
-        "box_inside_airfoil": {"enforce": LEAF, "clearance_m": LEAF},
+        "box_inside_airfoil": {"enforce": LEAF, "clearance_m": LEAF, "thickness_form": LEAF},
         "alpha_075_max_deg": {"*": LEAF},
+        "alpha_max_deg": {"*": LEAF},
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
         "stability": {"enforce": LEAF, "max_real_part": LEAF},
@@ -629,9 +635,12 @@ class Condition:
 
 @dataclass(frozen=True)
 class Inflow:
-    """Peters-He finite-state inflow: number of axisymmetric (m = 0) radial states."""
+    """Peters-He finite-state inflow: number of axisymmetric (m = 0) radial states, and the
+    finite-blade tip loss applied at the blade ('prandtl' or 'none', rotornlp.aero.tip_loss;
+    'none' when the key is absent: the paper's model)."""
 
     radial_states: int
+    tip_loss: str = "none"
 
 
 @dataclass(frozen=True)
@@ -716,8 +725,10 @@ class Constraints:
 
     blade_mass_max (kg); autorotational_inertia_min (kg m^2, per blade, about the shaft);
     thin_wall_ratio_max (t_h/H and t_v/W, see geometry.thin_wall_ratios); box_inside_airfoil
-    with skin ``box_clearance`` (m); alpha_075_max: condition -> angle of attack limit at 0.75R
-    (rad); tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
+    with skin ``box_clearance`` (m) under the airfoil envelope ``box_thickness_form`` (naca64 |
+    naca4, rotornlp.section.geometry); alpha_075_max: condition -> angle of attack limit at 0.75R
+    (rad); alpha_max: condition -> the same kind of limit at every aerodynamic station (rad);
+    tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
     eigenvalue real parts <= stability_max_real_part (1/s); shaft_torque_max: condition ->
     rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor, rotornlp.rotor);
     tip_mach_max: condition -> limit on the helical tip Mach sqrt((Omega R)^2 + V^2)/a.
@@ -736,6 +747,8 @@ class Constraints:
     shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
     frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
+    box_thickness_form: str = "naca4"  # envelope of the box-inside-airfoil check
+    alpha_max: Mapping[str, float] = field(default_factory=dict)  # rad, every station
 
 
 @dataclass(frozen=True)
@@ -1523,6 +1536,15 @@ def _section_data(node: _Node) -> tuple:
     if len(set(t_cs)) != len(t_cs):
         raise ProblemError(named.path, "two sections with the same t_c (blending is by t_c)")
     return tuple(sorted(out, key=lambda s: s.t_c))
+def _box_thickness_form(root: _Node) -> str:
+    """constraints.box_inside_airfoil.thickness_form: naca64 | naca4 (default naca4, the
+    envelope of earlier versions)."""
+    k = root.mapping("constraints", required=False)
+    raw = k.value.get("box_inside_airfoil") if isinstance(k.value, dict) else None
+    if not isinstance(raw, dict):
+        return "naca4"
+    return k.mapping("box_inside_airfoil").choice("thickness_form", THICKNESS_FORMS,
+                                                  required=False, default="naca4")
 
 
 def _validate(doc: dict, source: str | None) -> Problem:
@@ -1631,7 +1653,8 @@ def _validate(doc: dict, source: str | None) -> Problem:
                 f"two vertical walls ({2e3 * t_v[i]:.2f} mm) fill the box width "
                 f"({1e3 * width[i]:.2f} mm)",
             )
-    margins = box_inside_airfoil_margins(width, height, center, chord, thickness_ratio)
+    margins = box_inside_airfoil_margins(width, height, center, chord, thickness_ratio,
+                                         thickness_form=_box_thickness_form(root))
     margins = np.atleast_2d(margins)
     for i in range(n):
         if np.min(margins[i]) < 0.0:
@@ -1668,7 +1691,10 @@ def _validate(doc: dict, source: str | None) -> Problem:
     # -- conditions, inflow, objective, constraints -----------------------------------------
     conditions = _conditions(root.mapping("conditions"), radius, solidity, airfoil.mach_cap)
     names = tuple(c.name for c in conditions)
-    inflow = Inflow(root.mapping("inflow").integer("radial_states", ge=1, le=30))
+    inflow_node = root.mapping("inflow")
+    inflow = Inflow(inflow_node.integer("radial_states", ge=1, le=30),
+                    inflow_node.choice("tip_loss", TIP_LOSS_MODELS, required=False,
+                                       default="none"))
 
     w = root.mapping("objective").mapping("weights")
     _named_subset(w, names)
@@ -1693,6 +1719,13 @@ def _validate(doc: dict, source: str | None) -> Problem:
         limit = alpha.number(c, required=False, gt=0.0, le=30.0, unit="deg")
         if limit is not None:
             alpha_max[c] = limit * DEGREE
+    alpha_span = k.mapping("alpha_max_deg", required=False)
+    _named_subset(alpha_span, names)
+    alpha_span_max = {}
+    for c in names:
+        limit = alpha_span.number(c, required=False, gt=0.0, le=30.0, unit="deg")
+        if limit is not None:
+            alpha_span_max[c] = limit * DEGREE
     tsai_wu_elements = _element_indices(k, "tsai_wu_elements", n)
     raw_stab = k.value.get("stability") if isinstance(k.value, dict) else None
     if isinstance(raw_stab, bool) or raw_stab is None:
@@ -1732,6 +1765,8 @@ def _validate(doc: dict, source: str | None) -> Problem:
         shaft_torque_max=torque_max,
         tip_mach_max=tip_mach_max,
         frequency_placement=_frequency_placement(k, names),
+        box_thickness_form=_box_thickness_form(root),
+        alpha_max=alpha_span_max,
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max

@@ -25,6 +25,10 @@ of the deformed element, consistent with the element-constant V and Omega):
     V_B(xi) = V_i + C^{Ba} omega_a x (xi - 1/2)(L b1 + u_r - u_l) + C^{Ba}(xi - 1/2)(u_r' - u_l')
     W_B(xi) = V_B(xi) + lambda(r) Omega R C^{Ba} a3      (paper eq. 13; lambda positive down)
 
+lambda(r) is the Peters-He (disk) inflow, or with ``tip_loss='prandtl'`` the blade-local
+lambda_disk / F with Prandtl's finite-blade factor F (rotornlp.aero.tip_loss; the loading
+that drives the inflow states is that of the blade, not scaled by F).
+
 The loads f_B, m_B (N/m, N m/m) are rotated to ``a`` and lumped to the element ends with the
 linear test functions (weights 1 - xi and xi).
 
@@ -47,6 +51,7 @@ import numpy as np
 from rotornlp.aero.airfoil import angle_of_attack, section_loads
 from rotornlp.aero.inflow import PetersHe
 from rotornlp.aero.sections import loads_from_coefficients, section_data_loads
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS, blade_inflow
 from rotornlp.beam.kinematics import blade_section_orientation, rotation_matrix
 from rotornlp.beam.model import Beam, BeamProperties, ExternalLoads
 from rotornlp.blade import BladeStructure
@@ -194,11 +199,14 @@ class ConditionModel:
     operating: Operating
     inflow_states: int = 6
     gauss_points: int = 3
+    tip_loss: str = "none"
     beam: Beam = field(init=False)
     inflow: PetersHe = field(init=False)
     layout: ConditionLayout = field(init=False)
 
     def __post_init__(self):
+        if self.tip_loss not in TIP_LOSS_MODELS:
+            raise ValueError(f"tip_loss must be one of {TIP_LOSS_MODELS}, got {self.tip_loss!r}")
         self.beam = Beam(self.geometry.n_elements, root="clamped")
         self.inflow = PetersHe(radial_states=self.inflow_states, harmonics=(0,))
         self.layout = ConditionLayout(self.beam.n_states, self.inflow.n_states)
@@ -259,6 +267,14 @@ class ConditionModel:
                                                     xdot_parts["u"][:, i]))
         return v_b, parts["Omega"][:, i], c_aB
 
+    def _blade_inflow(self, lambda_disk, r_bar: float):
+        """Induced inflow at the blade section from the disk (Peters–He) inflow at r/R:
+        lambda_disk / F with Prandtl's tip-loss factor (``tip_loss`` 'prandtl',
+        rotornlp.aero.tip_loss), lambda_disk with 'none'."""
+        op, g = self.operating, self.geometry
+        lambda_f = op.airspeed / (op.omega * g.radius)
+        return blade_inflow(lambda_disk, r_bar, lambda_f, g.blades, self.tip_loss)
+
     def _radial(self, point: _QuadraturePoint) -> float:
         """r/R of a quadrature point (projected on the disk plane)."""
         return point.radius * np.cos(self.geometry.precone) / self.geometry.radius
@@ -300,6 +316,7 @@ class ConditionModel:
             lam = self.inflow.induced_inflow(a, r_bar)
             if extra_inflow is not None:
                 lam = lam + extra_inflow[k]
+            lam = self._blade_inflow(lam, r_bar)
             wind = v_b + lam * omega_r * (c_aB.T @ ca.DM([0, 0, 1]))
             if xdot_parts is not None:
                 span_offset = (point.xi - 0.5) * props.lengths[i]
@@ -476,6 +493,16 @@ class ConditionModel:
         perf["eta"] = perf["thrust"] * self.operating.airspeed / perf["power"]
         return perf
 
+    def _angle_at_point(self, parts, props, a, point: _QuadraturePoint):
+        """Section angle of attack (rad) at a point, steady state: the relative wind of
+        :meth:`aerodynamic_loads` (blade-local inflow, tip loss included)."""
+        g = self.geometry
+        v_b, _, c_aB = self._point_kinematics(parts, props, point)
+        r_bar = self._radial(point)
+        lam = self._blade_inflow(self.inflow.induced_inflow(a, r_bar), r_bar)
+        wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
+        return angle_of_attack(wind[1], wind[2])
+
     def angle_of_attack_at(self, z, structure: BladeStructure, r_R: float):
         """Section angle of attack (rad) at r/R, from the deformed-frame relative wind."""
         g = self.geometry
@@ -483,13 +510,21 @@ class ConditionModel:
         i = int(np.clip(np.searchsorted(g.element_edges, radius) - 1, 0, g.n_elements - 1))
         xi = (radius - g.element_edges[i]) / g.element_lengths[i]
         point = _QuadraturePoint(i, xi, 0.0, radius)
-        x = z[self.layout.beam]
-        parts = self.beam.unpack(x)
+        parts = self.beam.unpack(z[self.layout.beam])
         props = self.beam_properties(structure, z[self.layout.collective])
-        v_b, _, c_aB = self._point_kinematics(parts, props, point)
-        lam = self.inflow.induced_inflow(z[self.layout.inflow], self._radial(point))
-        wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
-        return angle_of_attack(wind[1], wind[2])
+        return self._angle_at_point(parts, props, z[self.layout.inflow], point)
+
+    def angles_of_attack(self, z, structure: BladeStructure):
+        """Section angles of attack (rad) at every aerodynamic quadrature point (the stations
+        whose loads drive the beam and the inflow), in the order of :attr:`quadrature_radii`;
+        a CasADi column. The along-span stall rows of rotornlp.nlp (constraints.alpha_max_deg)
+        are built from it; a section-data airfoil model can supply c_l / c_l,max(M) at the
+        same points in its place."""
+        parts = self.beam.unpack(z[self.layout.beam])
+        props = self.beam_properties(structure, z[self.layout.collective])
+        a = z[self.layout.inflow]
+        return ca.vertcat(*[self._angle_at_point(parts, props, a, point)
+                            for point in self._quadrature])
 
     # ---- scaling and initial guess -------------------------------------------------------
     def scales(self, blade_mass: float):

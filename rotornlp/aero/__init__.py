@@ -1,6 +1,7 @@
 """Aerodynamic stage: standard atmosphere, section loads -- thin airfoil (paper eqs. 12, 27),
-smooth section data (sections.py) or C81 tables (c81.py) -- and Peters–He finite-state inflow
-in axial flow (paper eqs. 14-17).
+smooth section data (sections.py) or C81 tables (c81.py) -- Peters–He finite-state inflow
+in axial flow (paper eqs. 14-17), with an optional Prandtl finite-blade tip loss at the blade
+(tip_loss.py).
 
 Every function accepts floats/numpy and CasADi SX/MX through the same code path.
 """
@@ -28,6 +29,7 @@ from rotornlp.aero.sections import (
     section_coefficients,
     section_data_loads,
 )
+from rotornlp.aero.tip_loss import TIP_LOSS_MODELS, blade_inflow, prandtl_factor
 
 __all__ = [
     "FT",
@@ -53,4 +55,7 @@ __all__ = [
     "h_coefficient",
     "influence_coefficient",
     "shape_function",
+    "TIP_LOSS_MODELS",
+    "blade_inflow",
+    "prandtl_factor",
 ]
