@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import functools
 import math
 import re
 from collections.abc import Iterable, Mapping
@@ -54,6 +55,7 @@ from rotornlp.section.thinwall import (
     LayupRule,
 )
 from rotornlp.section.thinwall import LAYUP_FAMILIES as FAMILY_LAYUPS
+from rotornlp.yamlio import describe_error, safe_load
 
 # ---------------------------------------------------------------------------------------------
 # units
@@ -100,6 +102,37 @@ TRIM_MODES = ("ct_sigma", "thrust", "collective")
 SECTION_MODELS = ("thin_wall", "fe")
 FE_MESHES = ("crude", "refined")
 LINEAR_SOLVERS = ("mumps", "spral", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
+
+_LINEAR_SOLVER_PROBE = """
+import sys
+import casadi as ca
+x = ca.SX.sym("x", 2)
+solver = ca.nlpsol("probe", "ipopt", {"x": x, "f": ca.sumsqr(x - 1.0), "g": x[0] + x[1]},
+                   {"ipopt.linear_solver": sys.argv[1], "ipopt.print_level": 0,
+                    "ipopt.sb": "yes", "print_time": False, "error_on_fail": False})
+solver(x0=[0.0, 0.0], lbg=0.0, ubg=1.0)
+sys.exit(0 if solver.stats().get("return_status") == "Solve_Succeeded" else 1)
+"""
+
+
+@functools.cache
+def linear_solver_available(name: str) -> bool:
+    """Whether Ipopt (through CasADi) loads the linear solver ``name``: a two-variable
+    quadratic program solved with it in a child process (once per name and process, ~1 s;
+    an HSL solver or Pardiso without its library ends with Invalid_Option there, and some
+    crash the process, so never in this one). MUMPS ships with every CasADi wheel."""
+    if name == "mumps":
+        return True
+    import subprocess
+    import sys
+
+    try:
+        probe = subprocess.run([sys.executable, "-c", _LINEAR_SOLVER_PROBE, name],
+                               capture_output=True, timeout=60, check=False)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return probe.returncode == 0
+
 
 _IPOPT_OPTIONS = {
     # option: type (float options accept ints)
@@ -313,8 +346,15 @@ def set_path(doc: dict, path: str, value) -> None:
         walked = _join(walked, part)
         parent_schema = schema if isinstance(schema, dict) else {}
         try:
-            schema = _schema_child(schema, part)
+            # a list in the document under a leaf of the schema (a per-element list such as
+            # section.box.height_m): an integer segment indexes it, as error paths print it
+            if not (schema is LEAF and isinstance(node, list)):
+                schema = _schema_child(schema, part)
         except KeyError:
+            if schema is LEAF and not isinstance(node, (list, dict)) and part.lstrip(
+                    "-").isdigit():
+                raise ProblemError(walked, "the entry is a single value, not a list: set the "
+                                   "whole list instead") from None
             allowed = [k for k in schema if k != "*"] if isinstance(schema, dict) else []
             raise ProblemError(walked, "unknown path" + _suggest(part, allowed)) from None
         if isinstance(node, list):
@@ -356,7 +396,7 @@ def apply_overrides(doc: Mapping, overrides: Iterable[str] = ()) -> dict:
             raise ProblemError("--set", f"expected path=value, got {item!r}")
         path, text = item.split("=", 1)
         try:
-            value = yaml.safe_load(text)
+            value = safe_load(text)
         except yaml.YAMLError:
             raise ProblemError(path.strip(), f"cannot parse value {text!r}") from None
         set_path(new, path.strip(), value)
@@ -373,12 +413,9 @@ def read_document(path: str | Path) -> dict:
     except UnicodeDecodeError:
         raise ProblemError(name, "file is not UTF-8 text") from None
     try:
-        doc = yaml.safe_load(text)
+        doc = safe_load(text)  # refuses duplicate keys (rotornlp.yamlio)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise ProblemError(name, f"YAML syntax error{where}: {problem}") from None
+        raise ProblemError(name, describe_error(exc)) from None
     if doc is None:
         raise ProblemError(name, "empty problem file")
     if not isinstance(doc, dict):
@@ -1740,6 +1777,12 @@ def _validate(doc: dict, source: str | None) -> Problem:
             _join(ip.path, "linear_solver"),
             f"unknown linear solver '{ipopt['linear_solver']}'"
             + _suggest(ipopt["linear_solver"], LINEAR_SOLVERS),
+        )
+    if "linear_solver" in ipopt and not linear_solver_available(ipopt["linear_solver"]):
+        raise ProblemError(
+            _join(ip.path, "linear_solver"),
+            f"linear solver '{ipopt['linear_solver']}' is not available in this Ipopt (its "
+            "library does not load; mumps always is)",
         )
     an = s.mapping("analysis", required=False)
     solver = SolverOptions(
