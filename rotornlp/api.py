@@ -278,21 +278,27 @@ class Result:
         return json.dumps(self.data, indent=indent)
 
     def save(self, out_dir) -> Path:
-        """result.json, report.md and the PNG plots, as ``python -m rotornlp.solve --out``."""
+        """result.json, report.md and the PNG plots, as ``python -m rotornlp.solve --out``,
+        written as one set (rotornlp.outdir.publish: a temporary folder beside ``out_dir``,
+        put in place when complete; a failed run keeps an earlier result there and is
+        written as failed_attempt.json). Returns the path of the JSON written."""
+        from rotornlp.outdir import publish
         from rotornlp.report import write_plots, write_report, write_result
 
-        out = Path(out_dir)
-        path = write_result(out, self.data)
-        if self.mode == "analysis":
-            write_report(out, self.data)
-            if self.success:
-                write_plots(out, self.data)
-        elif self.data.get("design"):
-            # an optimum (optimal, or optimal but aeroelastically unstable): report and plots;
-            # a failed solve or a time limit writes result.json only
-            write_report(out, self.data)
-            write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
-        return path
+        def write(out: Path) -> None:
+            write_result(out, self.data)
+            if self.mode == "analysis":
+                write_report(out, self.data)
+                if self.success:
+                    write_plots(out, self.data)
+            elif self.data.get("design"):
+                # an optimum (optimal, or optimal but aeroelastically unstable): report and
+                # plots; a failed solve or a time limit writes result.json only
+                write_report(out, self.data)
+                write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
+
+        return publish(Path(out_dir), self.data, write,
+                       warn=lambda text: print(text, file=sys.stderr))
 
     # ---- display ---------------------------------------------------------------------------
     def table(self) -> list[tuple[str, str]]:
@@ -937,10 +943,11 @@ class RotorProblem:
         rotornlp.stability.constraint.enforced): an unstable optimum is re-solved with
         linearized eigenvalue constraints until stable ("stability_constraint" block).
 
-        ``progress``: True prints progress on stdout (Ipopt's iteration lines at print level
-        5 unless ``options`` sets one, SLSQP iterations, Newton residuals), a text stream
-        prints the Python-side lines there (Ipopt always writes to stdout); the stability
-        post-check then reports on stderr.
+        ``progress``: True prints progress on stdout (a line per Ipopt iteration through its
+        intermediate callback -- objective, constraint violation, step --, SLSQP iterations,
+        Newton residuals), a text stream prints them there; the stability post-check then
+        reports a line per phase on stderr. Ctrl-C stops Ipopt at its next iteration and
+        raises KeyboardInterrupt (no result).
         """
         problem = self._problem
         if strategy not in STRATEGIES:
@@ -979,8 +986,7 @@ class RotorProblem:
         t_build = time.perf_counter()
         baseline = self._baseline_analysis()
         opts = dict(options or {})
-        if progress:
-            opts.setdefault("ipopt.print_level", 5)
+        say = _printer(progress)  # a line per Ipopt iteration (rotornlp.ipopt_monitor)
         vectors = warm_start._vectors if warm_start is not None else None
         primal_dual = (vectors is not None and warm_start._nlp_key == self._sand_key
                        and vectors[0].shape == (sand.n_w,)
@@ -988,7 +994,8 @@ class RotorProblem:
         t_analysis = time.perf_counter()
         if primal_dual:
             how = "warm start (primal-dual, previous solution and multipliers)"
-            opt = sand.solve(vectors[0], options=opts, lam_g0=vectors[1], lam_x0=vectors[2])
+            opt = sand.solve(vectors[0], options=opts, lam_g0=vectors[1], lam_x0=vectors[2],
+                             progress=say)
         else:
             if warm_start is not None:
                 how = "warm start (design and states of a previous result)"
@@ -1007,7 +1014,7 @@ class RotorProblem:
                                    "converge")
             w0, _ = sand.start_from_analysis(analysis.design, analysis)
             t_analysis = time.perf_counter()
-            opt = sand.solve(w0, options=opts)
+            opt = sand.solve(w0, options=opts, progress=say)
         first_timing = opt.timing
         check = None
         if opt.success and stability and not sand.speed_names:  # (post-check: fixed rpm)

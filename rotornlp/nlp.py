@@ -68,6 +68,7 @@ from rotornlp.blade import (
     ply_angle_value,
 )
 from rotornlp.errors import ProblemError
+from rotornlp.ipopt_monitor import IpoptMonitor
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
 
@@ -577,8 +578,19 @@ class SandProblem:
             opts[key] = value
         key = tuple(sorted((k, repr(v)) for k, v in opts.items()))
         if key not in self._solvers:
+            # progress lines and Ctrl-C through Ipopt's intermediate callback (one Function
+            # per NLP, attached to every solver; rotornlp.ipopt_monitor)
+            opts["iteration_callback"] = self.monitor
             self._solvers[key] = ca.nlpsol("sand", "ipopt", self.nlp, opts)
         return self._solvers[key]
+
+    @property
+    def monitor(self) -> IpoptMonitor:
+        """The intermediate-callback Function of this NLP (built once)."""
+        if getattr(self, "_monitor", None) is None:
+            self._monitor = IpoptMonitor(int(self.nlp["x"].numel()), int(self.nlp["g"].numel()),
+                                         int(self.nlp["p"].numel()))
+        return self._monitor
 
     @property
     def solver_builds(self) -> int:
@@ -586,9 +598,11 @@ class SandProblem:
         return len(self._solvers)
 
     def solve(self, w0, options: dict | None = None, lbw=None, ubw=None, lam_g0=None,
-              lam_x0=None) -> OptimizationResult:
+              lam_x0=None, progress=None) -> OptimizationResult:
         """Ipopt from w0 (scaled unknowns). With ``lam_g0`` and ``lam_x0`` (the multipliers
-        of a previous solve of this same NLP) a primal-dual warm start (WARM_START_OPTIONS)."""
+        of a previous solve of this same NLP) a primal-dual warm start (WARM_START_OPTIONS).
+        ``progress``: a function printing one line per Ipopt iteration (IpoptMonitor).
+        Ctrl-C stops Ipopt at its next iteration and raises KeyboardInterrupt."""
         t0 = time.perf_counter()
         if self.constant_blocks:
             values = np.array(self.constant_function(w0)).ravel()
@@ -616,7 +630,8 @@ class SandProblem:
                   "lbg": self.lbg, "ubg": self.ubg}
         if warm:
             inputs.update(lam_g0=lam_g0, lam_x0=lam_x0)
-        sol = solver(**inputs)
+        sol = self.monitor.interruptible(lambda: solver(**inputs), progress,
+                                         (self.lbg, self.ubg))
         t_solve = time.perf_counter()
         stats = solver.stats()
         iterations = stats.get("iterations") or {}

@@ -6,9 +6,8 @@ the problem with ``rotornlp.api.load`` and runs one of these on the RotorProblem
 * :func:`run_analysis` -- ``RotorProblem.analyze`` of the baseline, or with ``design_from``
   of the design stored in a result.json started from its stored condition states;
 * :func:`run_optimization` -- ``RotorProblem.optimize`` with the command line's defaults:
-  the stability post-check on (``stability=False`` is ``--no-stability``), Ipopt's
-  iteration lines at print level >= 3 and the other progress lines on stderr unless
-  ``quiet``.
+  the stability post-check on (``stability=False`` is ``--no-stability``), a progress
+  line per Ipopt iteration and per stability phase on stderr unless ``quiet``.
 
 Each returns (exit status, result dict) after ``Result.save(out_dir)`` wrote result.json,
 report.md and the plots. Exit status: 0 converged / optimal, 3 solver failure, infeasible,
@@ -61,11 +60,30 @@ def run_analysis(problem, out_dir: Path, design_from: str | None = None,
     progress = None if quiet else sys.stderr
     if design_from:
         design, stored = stored_design(rotor, design_from)
+        if not stored.data.get("states"):
+            print(f"warning: --design-from: {design_from} has no condition states; the "
+                  "analysis starts from the baseline's and may land on another equilibrium "
+                  "than the one stored", file=sys.stderr)
         result = rotor.analyze(design, warm_start=stored, progress=progress)
+        _compare_stored(stored.data, result.data, design_from)
     else:
         result = rotor.analyze(progress=progress)
     result.save(Path(out_dir))
     return exit_status(result), result.data
+
+
+def _compare_stored(stored: dict, new: dict, path: str) -> None:
+    """Warn on stderr when the re-analysis of a stored design does not reproduce its stored
+    figure of merit / efficiency (1e-6 relative: the analysis converges the same residuals to
+    1e-10, so a larger difference is another equilibrium or another problem file)."""
+    for name, cond in (stored.get("conditions") or {}).items():
+        old = (cond or {}).get("metric")
+        now = ((new.get("conditions") or {}).get(name) or {}).get("metric")
+        if isinstance(old, float) and isinstance(now, float) and abs(now - old) > 1e-6 * max(
+                abs(old), 1e-12):
+            print(f"warning: --design-from: {name}: metric {now:.6f} differs from the "
+                  f"{old:.6f} stored in {path} (another equilibrium or another problem)",
+                  file=sys.stderr)
 
 
 def run_optimization(problem, out_dir: Path, quiet: bool = False, strategy: str = "sand",
@@ -74,11 +92,7 @@ def run_optimization(problem, out_dir: Path, quiet: bool = False, strategy: str 
     """An optimization (``--strategy``, ``--time-limit``, ``--no-stability``,
     ``--enforce-stability``): see the module docstring."""
     rotor = _rotor(problem)
-    options = None
-    if not quiet and strategy == "sand":
-        level = int((rotor.problem.solver.ipopt or {}).get("print_level", 0))
-        options = {"ipopt.print_level": max(level, 3)}
-    result = rotor.optimize(progress=None if quiet else sys.stderr, options=options,
+    result = rotor.optimize(progress=None if quiet else sys.stderr,
                             strategy=strategy, stability=stability,
                             enforce_stability=enforce_stability, time_limit=time_limit)
     result.save(Path(out_dir))

@@ -72,12 +72,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RESULT.json",
         help="with --analysis: evaluate the design stored in a result.json",
     )
-    parser.add_argument("--out", default="out", help="output directory (default: out)")
+    parser.add_argument("--out", help="output directory (default: out); checked before any "
+                        "work, its files replaced as one set when the run is complete")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     parser.add_argument(
         "--strategy",
         choices=("sand", "nested-fd", "nested-exact"),
-        default="sand",
         help="optimization strategy: sand (one Ipopt solve, default), nested-fd (analysis "
         "converged at every design, forward-difference gradients, SLSQP) or nested-exact "
         "(the same with exact implicit-function gradients); see rotornlp.nested",
@@ -282,44 +282,76 @@ def check_report(problem: Problem) -> str:
     return "\n".join(lines)
 
 
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
+
+
+def _refuse_meaningless(args) -> None:
+    """Flags that would do nothing in the chosen mode are bad input, not silently ignored."""
+    if args.check:
+        for given, flag in ((args.analysis, "--analysis"), (args.design_from, "--design-from"),
+                            (args.out is not None, "--out"),
+                            (args.strategy is not None, "--strategy"),
+                            (args.time_limit is not None, "--time-limit"),
+                            (args.no_stability, "--no-stability"),
+                            (args.enforce_stability, "--enforce-stability"),
+                            (args.quiet, "--quiet")):
+            if given:
+                raise ProblemError(flag, "does nothing with --check (which validates the "
+                                   "problem and writes nothing)")
+    if args.design_from and not args.analysis:
+        raise ProblemError("--design-from", "goes with --analysis")
+    if args.analysis and args.strategy is not None:
+        raise ProblemError("--strategy", "goes with optimization, not --analysis")
+    strategy = args.strategy or "sand"
+    if args.time_limit is not None and (strategy == "sand" or not args.time_limit > 0):
+        raise ProblemError("--time-limit", "must be a positive number of seconds and "
+                           "goes with --strategy nested-fd or nested-exact")
+    if args.enforce_stability and (args.no_stability or args.analysis or strategy != "sand"):
+        raise ProblemError("--enforce-stability", "goes with a SAND optimization and "
+                           "its stability post-check (not with --no-stability, "
+                           "--analysis or a nested strategy)")
+    if args.no_stability and args.analysis:
+        raise ProblemError("--no-stability", "goes with optimization, not --analysis")
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        from rotornlp.api import load
-
-        rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
-        if args.check:
-            print(rotor.check_report())
-            return EXIT_OK
-        from rotornlp.run import run_analysis, run_optimization
-
-        if args.design_from and not args.analysis:
-            raise ProblemError("--design-from", "goes with --analysis")
-        if args.analysis and args.strategy != "sand":
-            raise ProblemError("--strategy", "goes with optimization, not --analysis")
-        if args.time_limit is not None and (args.strategy == "sand" or
-                                            not args.time_limit > 0):
-            raise ProblemError("--time-limit", "must be a positive number of seconds and "
-                               "goes with --strategy nested-fd or nested-exact")
-        if args.enforce_stability and (args.no_stability or args.analysis or
-                                       args.strategy != "sand"):
-            raise ProblemError("--enforce-stability", "goes with a SAND optimization and "
-                               "its stability post-check (not with --no-stability, "
-                               "--analysis or a nested strategy)")
-        if args.no_stability and args.analysis:
-            raise ProblemError("--no-stability", "goes with optimization, not --analysis")
-        if args.analysis:
-            status, result = run_analysis(rotor, Path(args.out), args.design_from, args.quiet)
-        else:
-            status, result = run_optimization(
-                rotor, Path(args.out), args.quiet, args.strategy, args.time_limit,
-                stability=not args.no_stability,
-                enforce_stability=True if args.enforce_stability else None)
-        _summary(result, Path(args.out))
-        return status
+        return _main(args)
     except ProblemError as exc:
         print(exc.one_line(), file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # Ctrl-C in any phase (set-up, Ipopt -- stopped through its intermediate callback,
+        # the stability post-check, writing): nothing of this run is put in --out
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(args) -> int:
+    _refuse_meaningless(args)
+    out = None
+    if not args.check:
+        from rotornlp.outdir import check_output_dir
+
+        out = check_output_dir(args.out if args.out is not None else "out")
+    from rotornlp.api import load
+
+    rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
+    if args.check:
+        print(rotor.check_report())
+        return EXIT_OK
+    from rotornlp.run import run_analysis, run_optimization
+
+    if args.analysis:
+        status, result = run_analysis(rotor, out, args.design_from, args.quiet)
+    else:
+        status, result = run_optimization(
+            rotor, out, args.quiet, args.strategy or "sand", args.time_limit,
+            stability=not args.no_stability,
+            enforce_stability=True if args.enforce_stability else None)
+    _summary(result, out)
+    return status
 
 
 def _summary(result: dict, out: Path) -> None:
@@ -351,7 +383,10 @@ def _summary(result: dict, out: Path) -> None:
               f"{k['primal_infeasibility']:.2e}, complementarity {k['complementarity']:.2e}")
     if result.get("message"):
         print(f"  {result['message']}")
-    print(f"  written: {out / 'result.json'}")
+    from rotornlp.outdir import FAILED_ATTEMPT, is_result
+
+    kept = not is_result(result) and (out / FAILED_ATTEMPT).exists()
+    print(f"  written: {out / (FAILED_ATTEMPT if kept else 'result.json')}")
 
 
 if __name__ == "__main__":

@@ -149,11 +149,12 @@ def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
 
 
 def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
-                    max_per_rev=8.0, systems=None) -> dict:
+                    max_per_rev=8.0, systems=None, progress=None) -> dict:
     """The ``"stability"`` dict of result.json for a design (default: the baseline); solves
     the analysis if none is given. stable: every listed eigenvalue has a real part <=
     constraints.stability.max_real_part and the flutter speed meets the requirement.
-    ``systems``: see :func:`isolated_rotor_modes`."""
+    ``systems``: see :func:`isolated_rotor_modes`. ``progress``: a function printing a
+    line per phase (each condition's eigenanalysis, whirl flutter)."""
     from rotornlp.analysis import solve_analysis
     from rotornlp.blade import baseline_design
     from rotornlp.model import RotorModel
@@ -168,11 +169,15 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
     out = {}
     stable = True
     for name in model.conditions:
+        if progress:
+            progress(f"  stability: {name}: collective and cyclic eigenvalues")
         entry = isolated_rotor_modes(model, name, analysis.conditions[name].z, blade_props,
                                      max_per_rev, systems)
         stable = stable and entry["max_real_part"] <= limit
         out[name] = entry
     if whirl:
+        if progress:
+            progress("  stability: whirl flutter of the proprotor on the wing (airspeed sweep)")
         out["whirl_flutter"] = whirl_flutter_check(problem, blade_props, design, analysis)
         stable = stable and out["whirl_flutter"]["stable"]
     out["stable"] = bool(stable)

@@ -304,13 +304,15 @@ class StabilityConstraint:
     def evaluate(self, result) -> Iterate:
         """Post-check of a SAND result: re-analysis from its states (Newton confirms that
         equilibrium), stability_check with the linear systems kept."""
+        self._say("  stability: re-analysis of the optimum (Newton from its states)")
         analysis = solve_analysis(self.problem, result.design, self.model,
                                   initial_states=result.states)
         if not analysis.converged:
             raise RuntimeError("the re-analysis of the SAND optimum did not converge")
         systems = {}
         check = stability_check(self.problem, result.design, self.model, analysis,
-                                whirl=self.options.whirl, systems=systems)
+                                whirl=self.options.whirl, systems=systems,
+                                progress=self.progress)
         return Iterate(result, analysis, check, systems)
 
     def _structure(self, free_values):
