@@ -980,13 +980,18 @@ class RotorProblem:
             return self._optimize_nested(strategy, progress, stability, time_limit)
         t0 = time.perf_counter()
         counts = self.build_counts
+        say = _printer(progress)  # and a line per Ipopt iteration (rotornlp.ipopt_monitor)
+        if say:
+            say(f"  set-up: CasADi graphs and the SAND NLP ({problem.n_design} design "
+                "variables)")
         sand = self.sand(stability_constraint.rows_needed(problem) if enforce else 0)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
+        if say:
+            say(f"  set-up: {sand.n_w} unknowns; baseline analysis (Newton) for the start")
         baseline = self._baseline_analysis()
         opts = dict(options or {})
-        say = _printer(progress)  # a line per Ipopt iteration (rotornlp.ipopt_monitor)
         vectors = warm_start._vectors if warm_start is not None else None
         primal_dual = (vectors is not None and warm_start._nlp_key == self._sand_key
                        and vectors[0].shape == (sand.n_w,)
