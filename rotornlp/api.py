@@ -71,6 +71,7 @@ from rotornlp.analysis import AnalysisResult, blade_summary, solve_condition
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design, design_from_dict
 from rotornlp.errors import ProblemError
 from rotornlp.kkt import within
+from rotornlp.limits import result_warnings
 from rotornlp.model import RotorModel
 from rotornlp.problem import (
     DESIGN_GROUPS,
@@ -284,6 +285,7 @@ class Result:
         written as failed_attempt.json). Returns the path of the JSON written."""
         from rotornlp.outdir import publish
         from rotornlp.report import write_plots, write_report, write_result
+        from rotornlp.report_design import write_design_plot
 
         def write(out: Path) -> None:
             write_result(out, self.data)
@@ -296,6 +298,9 @@ class Result:
                 # plots; a failed solve or a time limit writes result.json only
                 write_report(out, self.data)
                 write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
+            if self.data.get("design") and (self.mode != "analysis" or self.success):
+                write_design_plot(out, self.data, (self._baseline or {}).get("design")
+                                  if self.mode == "optimization" else None)
 
         return publish(Path(out_dir), self.data, write,
                        warn=lambda text: print(text, file=sys.stderr))
@@ -512,6 +517,15 @@ def load_result(path) -> Result:
     return Result(data)
 
 
+def section_geometry(problem) -> dict:
+    """The result.json ``geometry`` block: per element r/R of the midpoint, chord (m), t/c and
+    box centre offset x2 (m, toward the LE) -- what report.md's design figure draws."""
+    return {"r_R": (np.asarray(problem.element_midpoints) / problem.radius).tolist(),
+            "chord_m": np.asarray(problem.chord, dtype=float).tolist(),
+            "thickness_ratio": np.asarray(problem.thickness_ratio, dtype=float).tolist(),
+            "box_center_x2_m": np.asarray(problem.box_center_x2, dtype=float).tolist()}
+
+
 def analysis_data(problem, analysis: AnalysisResult) -> dict:
     """The result.json dictionary of an analysis (rotornlp.analysis.AnalysisResult) of
     ``problem`` (a rotornlp.problem.Problem); a failed one has a 'message'."""
@@ -531,6 +545,8 @@ def analysis_data(problem, analysis: AnalysisResult) -> dict:
         "blade": analysis.blade,
         "timing": analysis.timing,
     }
+    data["warnings"] = result_warnings(problem, data)
+    data["geometry"] = section_geometry(problem)
     if not analysis.converged:
         data["message"] = "; ".join(f"{n}: {s.message}" for n, s in
                                     analysis.conditions.items() if not s.converged)
@@ -1061,6 +1077,8 @@ class RotorProblem:
         the stability post-check time."""
         if check is not None:
             data["timing"]["stability_s"] = check["seconds"]
+        data["warnings"] = result_warnings(self._problem, data)
+        data["geometry"] = section_geometry(self._problem)
         return Result(data, opt.history, design=opt.design if opt.success else None,
                       states=opt.states if opt.success else None,
                       sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,

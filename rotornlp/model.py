@@ -93,6 +93,12 @@ class RotorModel:
         inflow = [float(cm.inflow.induced_inflow(a, float(r))) for r in inflow_r]
         collective_075 = float(cm.collective_at_reference(z, blade_props.structure))
         u = np.array(parts["u"])
+        # angle of attack at the element midpoints inside the aerodynamic span (for the
+        # limit warnings of rotornlp.limits; the NLP constrains it at 0.75R)
+        mid = 0.5 * (edges[:-1] + edges[1:]) * np.cos(self.geometry.precone) / self.geometry.radius
+        mid = [float(r) for r in mid if r >= self.problem.aero_span[0] / self.problem.radius]
+        alpha_span = [float(np.degrees(float(cm.angle_of_attack_at(z, blade_props.structure, r))))
+                      for r in mid]
         out = {
             "collective_deg": float(np.degrees(collective_075)),
             "CT": perf["CT"],
@@ -106,6 +112,8 @@ class RotorModel:
             "tip_displacement_m": u[:, -1].tolist(),
             "inflow": {"r_R": inflow_r.tolist(), "lambda": inflow},
             "elastic_twist": {"r_R": r_R, "deg": np.degrees(twist_points).tolist()},
+            "angle_of_attack": {"r_R": mid, "deg": alpha_span},
+            "helical_tip_mach": float(cm.helical_tip_mach()),
         }
         if cm.operating.airspeed > 0:
             out["eta"] = perf["eta"]
@@ -114,7 +122,6 @@ class RotorModel:
         out["metric"] = self.metric(name, perf)
         if omega is not None:
             out["rpm"] = float(omega) * 30.0 / np.pi
-            out["helical_tip_mach"] = float(cm.helical_tip_mach())
         return out
 
     def metric(self, name: str, perf: dict) -> float:

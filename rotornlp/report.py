@@ -87,18 +87,19 @@ def write_report(out_dir: Path, result: dict) -> Path:
         b = result["baseline"]
         lines.append(f"Baseline objective {b['objective']:.6f} (F_M {b['figure_of_merit']:.4f},"
                      f" eta {b['eta']:.4f}); improvement {result['improvement_percent']:.3f}%.")
+    if result.get("warnings"):
+        lines += ["", "## Warnings", "", "Outside the problem's own limits "
+                  "(rotornlp.limits):", ""] + [f"- {text}" for text in result["warnings"]]
     lines += ["", "## Flight conditions", ""] + _condition_rows(result)
     blade = result.get("blade", {})
     if blade:
         lines += ["", "## Blade", "",
                   f"Mass {blade['mass_kg']:.3f} kg, autorotational inertia "
                   f"{blade['autorotational_inertia_kg_m2']:.3f} kg m^2 (one blade)."]
-    if "constraints" in result:
-        lines += ["", "## Constraints", "", "| constraint | value | limit | active |",
-                  "|---|---|---|---|"]
-        for name, c in result["constraints"].items():
-            lim = "—" if c.get("limit") is None else f"{c['limit']:.6g}"
-            lines.append(f"| {name} | {c['value']:.6g} | {lim} | {'yes' if c['active'] else ''} |")
+    from rotornlp.report_design import constraint_lines, design_lines
+
+    lines += design_lines(result)
+    lines += constraint_lines(result)
     if "kkt" in result:
         k = result["kkt"]["scaled"]
         lines += ["", "## KKT certificate (independent of Ipopt, scaled NLP)", "",

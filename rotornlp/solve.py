@@ -355,7 +355,9 @@ def _main(args) -> int:
 
 
 def _summary(result: dict, out: Path) -> None:
-    """A short closing summary on stdout."""
+    """A short closing summary on stdout; the result's limit warnings on stderr."""
+    for text in result.get("warnings") or ():
+        print(f"warning: {text}", file=sys.stderr)
     print(f"{result['mode']}: {result['status']}")
     for name, cond in result.get("conditions", {}).items():
         if not cond:
