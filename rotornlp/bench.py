@@ -311,6 +311,12 @@ def main(argv=None) -> int:
     from pathlib import Path
 
     names = list(sys.argv[1:] if argv is None else argv)
+    if "-h" in names or "--help" in names:
+        print("usage: python -m rotornlp.bench [NAME ...] [--json PATH]\n\nBenchmarks "
+              "comparing two ways in one run (all when no NAME is given):")
+        for key, function in BENCHMARKS.items():
+            print(f"  {key:20s} {(function.__doc__ or '').strip().splitlines()[0]}")
+        return 0
     json_path = None
     if "--json" in names:
         at = names.index("--json")
@@ -331,9 +337,9 @@ def main(argv=None) -> int:
                   timespec="seconds"),
               "cpus": os.cpu_count(), "load_average_start": list(os.getloadavg()),
               "benchmarks": {}}
-    for name in names:
+    for count, name in enumerate(names, 1):
         title = BENCHMARKS[name].__doc__.strip().splitlines()[0]
-        print(f"== {name}: {title}")
+        print(f"== [{count}/{len(names)}] {name}: {title}", flush=True)
         t0 = time.perf_counter()
         values = BENCHMARKS[name]()
         for key, value in values.items():

@@ -183,13 +183,18 @@ def placement_lines(placement: dict | None) -> list[str]:
     if not placement:
         return []
     state = "enforced" if placement.get("enforced") else "reported, not enforced"
+    missing = [f"{m['condition']} {m['name']}" for m in placement["modes"] if m.get("missing")]
+    found_ok = all(m.get("satisfied") for m in placement["modes"] if not m.get("missing"))
+    verdict = ("met" if placement["satisfied"] else
+               f"not determined: {', '.join(missing)} not found among the modes"
+               + ("" if found_ok else "; NOT met by the modes found") if missing else "NOT met")
     lines = ["", f"Frequency placement ({state}; margin {placement['margin_per_rev']:g}/rev): "
-             f"**{'met' if placement['satisfied'] else 'NOT met'}**.", "",
+             f"**{verdict}**.", "",
              "| condition | mode | frequency (/rev) | frequency (Hz) | nearest integer | "
              "distance (/rev) | met |", "|---|---|---|---|---|---|---|"]
     for m in placement["modes"]:
         if m.get("missing"):
-            lines.append(f"| {m['condition']} | {m['name']} | not found | | | | no |")
+            lines.append(f"| {m['condition']} | {m['name']} | not found | | | | — |")
             continue
         lines.append(f"| {m['condition']} | {m['name']} | {m['frequency_per_rev']:.3f} | "
                      f"{m['frequency_hz']:.3f} | {m['nearest_integer_per_rev']} | "

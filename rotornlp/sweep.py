@@ -77,7 +77,8 @@ def parse_values(text: str, path: str = "--values") -> list:
             raise ProblemError(path, "N must be at least 1")
         if count == 1:
             return [start]
-        return [float(v) for v in np.linspace(start, stop, count)]
+        # 12 significant digits: 0.13, not linspace's 0.12999999999999998
+        return [float(f"{v:.12g}") for v in np.linspace(start, stop, count)]
     values = []
     for item in text.split(","):
         try:
@@ -358,7 +359,7 @@ def write_outputs(result: SweepResult, out_dir) -> list[Path]:
         writer = csv.DictWriter(handle, fieldnames=columns)
         writer.writeheader()
         for r in result.rows:
-            writer.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in columns})
+            writer.writerow({k: _csv_value(r.get(k)) for k in columns})
     os.replace(tmp, csv_path)
     json_path = out / "sweep.json"
     tmp = json_path.with_name(json_path.name + ".tmp")
@@ -366,6 +367,51 @@ def write_outputs(result: SweepResult, out_dir) -> list[Path]:
                                        "rows": result.rows}), indent=2))
     os.replace(tmp, json_path)
     return [csv_path, json_path, plot_sweep(result, out / "sweep.png")]
+
+
+def _csv_value(value):
+    """A CSV cell: '' for None, a float at 12 significant digits in its shortest form
+    (0.13, not 0.12999999999999998: the solves are converged to ~1e-10 relative)."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(float(f"{value:.12g}")) if math.isfinite(value) else repr(value)
+    return value
+
+
+#: axis labels of the sweep plot's quantities (result keys) with units
+_QUANTITY_LABELS = {"figure_of_merit": "figure of merit F_M (-)",
+                    "eta": "axial efficiency eta (-)",
+                    "objective": "objective K1 F_M + K2 eta (-)",
+                    "ct_sigma": "C_T/sigma (-)", "CT_sigma": "C_T/sigma (-)",
+                    "rpm": "rotor speed (rpm)", "collective_deg": "collective at 0.75R (deg)",
+                    "alpha_075_deg": "angle of attack at 0.75R (deg)",
+                    "tip_elastic_twist_deg": "tip elastic twist (deg)",
+                    "power_W": "power (W)"}
+_UNIT_SUFFIXES = (("_deg", "deg"), ("_rpm", "rpm"), ("rpm", "rpm"), ("_kg_m", "kg/m"),
+                  ("_m_s", "m/s"), ("_kt", "kt"), ("_ft", "ft"), ("_kg", "kg"), ("_m", "m"),
+                  ("_N", "N"), ("_Nm", "N m"), ("_W", "W"), ("ct_sigma", "-"))
+
+
+def axis_label(key: str) -> str:
+    """A readable axis label with units for a sweep parameter path
+    (``conditions.hover.ct_sigma`` -> 'hover: ct sigma (-)') or a result column
+    (``hover.figure_of_merit`` -> 'hover: figure of merit F_M (-)')."""
+    parts = key.split(".")
+    last = parts[-1]
+    where = ": ".join(p for p in parts[:-1] if p not in ("conditions", "design", "section",
+                                                        "constraints", "rotor", "blade"))
+    if last in _QUANTITY_LABELS:
+        text = _QUANTITY_LABELS[last]
+    else:
+        unit = next((u for suffix, u in _UNIT_SUFFIXES if last.endswith(suffix)), None)
+        name = last
+        for suffix, _ in _UNIT_SUFFIXES:
+            if unit is not None and last.endswith(suffix) and suffix.startswith("_"):
+                name = last[: -len(suffix)]
+                break
+        text = name.replace("_", " ") + (f" ({unit})" if unit else "")
+    return f"{where}: {text}" if where else text
 
 
 def _finite(value):
@@ -403,14 +449,14 @@ def plot_sweep(result: SweepResult, path) -> Path:
             ok = [r for r in members if r.get("status") in OK_STATUSES and
                   r.get(key) is not None]
             ax.plot([r[x_key] for r in ok], [r[key] for r in ok], "-o", ms=3,
-                    label=None if label is None else f"{params[1]} = {label}")
+                    label=None if label is None else f"{axis_label(params[1])} = {label}")
         bad = [r for r in rows if r.get("status") not in OK_STATUSES]
         if bad:
             ax.plot([r.get(x_key, r["index"]) for r in bad], [0] * len(bad), "x", color="red",
                     transform=ax.get_xaxis_transform(), clip_on=False,
                     label=f"failed ({len(bad)})")
-        ax.set_xlabel(x_key)
-        ax.set_ylabel(key)
+        ax.set_xlabel(axis_label(x_key))
+        ax.set_ylabel(axis_label(key))
         ax.grid(alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
@@ -480,6 +526,9 @@ def main(argv=None) -> int:
                                "--values: give one --values after each --param")
         if args.workers < 1:
             raise ProblemError("--workers", "must be at least 1")
+        from rotornlp.outdir import check_output_dir
+
+        check_output_dir(args.out)
         params = {}
         for path, text in zip(args.param, args.values, strict=True):
             if path in params:
@@ -489,10 +538,13 @@ def main(argv=None) -> int:
                            overrides=args.overrides, zip_params=args.zip,
                            scheduler=args.scheduler, workers=args.workers,
                            progress=not args.quiet)
+        paths = write_outputs(result, args.out)
     except ProblemError as exc:
         print(exc.one_line(), file=sys.stderr)
         return EXIT_BAD_INPUT
-    paths = write_outputs(result, args.out)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
     print(f"sweep: {len(result.rows)} points, {len(result.failed)} failed, "
           f"{result.settings['workers']} workers, {result.timing['points_s']:.1f} s "
           f"(+{result.timing['cluster_start_s']:.1f} s cluster start)")
