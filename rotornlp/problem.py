@@ -1414,15 +1414,16 @@ def _rotor_speed(node: _Node, conditions: tuple, radius: float) -> tuple:
     out = []
     for c in conditions:
         path = _join(bounds_node.path, c.name)
+        if bounds_node.has(c.name):  # checked even when unused: a reversed pair is a typo
+            lower, upper = bounds_node.numbers(c.name, length=2, gt=0.0)
+            if lower > upper:
+                raise ProblemError(path, f"lower bound {lower:g} rpm above the upper bound "
+                                   f"{upper:g} rpm")
         if c.name not in free:
             out.append(c)
             continue
         if not bounds_node.has(c.name):
             raise ProblemError(path, f"required: the rotor speed of {c.name} is free")
-        lower, upper = bounds_node.numbers(c.name, length=2, gt=0.0)
-        if lower > upper:
-            raise ProblemError(path, f"lower bound {lower:g} rpm above the upper bound "
-                               f"{upper:g} rpm")
         mach = math.hypot(upper * RPM * radius, c.airspeed) / c.speed_of_sound
         if mach >= 1.0:
             raise ProblemError(path, f"helical tip Mach number {mach:.3f} >= 1 at the upper "
