@@ -93,7 +93,9 @@ def test_cli_progress_goes_to_stderr(recorded, tmp_path):
     solve.main([PROBLEM, "--out", str(tmp_path / "o")])
     kwargs = calls[0][3]
     assert kwargs["progress"] is sys.stderr
-    assert kwargs["options"]["ipopt.print_level"] >= 3  # Ipopt's iteration lines
+    # Ipopt's iteration lines come through its intermediate callback (rotornlp.ipopt_monitor)
+    # with progress set, not from an Ipopt print level
+    assert not kwargs.get("options")
 
 
 def test_cli_design_from_analyzes_the_stored_design_from_its_states(recorded, tmp_path):
