@@ -1165,6 +1165,9 @@ class RotorProblem:
                 for n in sand.condition_names}
             if free:  # the optimum rotor speeds (outputs above are at these)
                 data["rotor_speed_rpm"] = {n: speeds[n] * 30.0 / np.pi for n in free}
+            if hasattr(sand, "tsai_wu_spanwise"):  # every element, not only the constrained
+                for n, values in sand.tsai_wu_spanwise(opt.states, opt.design, props).items():
+                    data["conditions"][n]["tsai_wu_max"] = values
             data["blade"] = blade_summary(model, props)
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
         else:

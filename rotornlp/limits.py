@@ -18,12 +18,15 @@ Checks (thresholds are engineering judgement, stated here):
   elastic twist beyond TIP_TWIST_DEG (a blade that twists like a hinge, outside the small
   elastic twist of a real proprotor blade, a few degrees);
 * built-in twist: a step of more than TWIST_STEP_DEG between adjacent elements;
-* any Tsai-Wu index above 1 reported in ``constraints`` (first-ply failure).
+* any Tsai-Wu index above 1 reported in ``constraints`` or at any element
+  (``conditions.<c>.tsai_wu_max``; first-ply failure).
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 TWIST_STEP_DEG = 20.0  # deg between adjacent beam nodes: a torsional hinge, not a blade
 TIP_TWIST_DEG = 30.0  # deg of tip elastic twist
@@ -79,6 +82,12 @@ def result_warnings(problem, data: dict) -> list[str]:
             continue
         out += _angle_warnings(name, cond, problem)
         out += _twist_warnings(name, cond)
+        tsai = [v for v in cond.get("tsai_wu_max") or () if v is not None]
+        if tsai and max(tsai) > 1.0:
+            e = int(np.argmax(tsai))
+            out.append(f"{name}: Tsai-Wu index {max(tsai):.3f} > 1 at element {e} "
+                       "(first-ply failure; the NLP constrains constraints.tsai_wu_elements "
+                       "only)")
     twist = (data.get("design") or {}).get("twist_deg") or []
     steps = [abs(b - a) for a, b in zip(twist, twist[1:], strict=False)]
     if steps and max(steps) > TWIST_STEP_DEG:

@@ -460,6 +460,17 @@ class SandProblem:
                         f"{name}: Tsai-Wu index, element {e}, every ply and contour point"))
         return blocks
 
+    def tsai_wu_spanwise(self, states: dict, design, blade_props) -> dict:
+        """condition -> the largest Tsai-Wu index over plies and contour points of every
+        element (numeric, at converged states; the NLP constrains only
+        constraints.tsai_wu_elements). Empty without material strengths."""
+        if self.problem.material.Xt is None:
+            return {}
+        return {name: [float(np.max(np.array(self._tsai_wu(ca.DM(z), design, blade_props,
+                                                            name, e))))
+                       for e in range(self.problem.n_elements)]
+                for name, z in states.items()}
+
     def _tsai_wu(self, z, design, blade_props, name, element):
         cm = self.model.conditions[name]
         parts = cm.beam.unpack(z[cm.layout.beam])

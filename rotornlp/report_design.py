@@ -49,6 +49,24 @@ def design_lines(result: dict) -> list[str]:
     return lines
 
 
+def tsai_wu_lines(result: dict) -> list[str]:
+    """Tsai-Wu index along the span (largest over plies and contour points) per condition."""
+    conditions = {n: c["tsai_wu_max"] for n, c in (result.get("conditions") or {}).items()
+                  if c and c.get("tsai_wu_max")}
+    if not conditions:
+        return []
+    r_R = (result.get("geometry") or {}).get("r_R")
+    lines = ["", "Tsai-Wu index along the span (largest over plies and contour points; the "
+             "NLP constrains the element(s) of constraints.tsai_wu_elements; limit 1):", "",
+             "| element | r/R | " + " | ".join(conditions) + " |",
+             "|---|---|" + "---|" * len(conditions)]
+    for i in range(len(next(iter(conditions.values())))):
+        r = f"{r_R[i]:.4f}" if r_R and i < len(r_R) else "—"
+        lines.append(f"| {i} | {r} | " + " | ".join(f"{v[i]:.4f}" for v in conditions.values())
+                     + " |")
+    return lines
+
+
 def _row(name: str, c: dict, result: dict) -> tuple[str, str, str, str, str]:
     """(description, value, limit, margin, unit) of one constraint block, engineering units;
     margin > 0 when satisfied."""
@@ -91,7 +109,7 @@ def constraint_lines(result: dict) -> list[str]:
         text, value, limit, margin, unit = _row(name, c, result)
         lines.append(f"| {text} | {value} | {limit} | {margin} | {unit} | "
                      f"{'yes' if c.get('active') else ''} |")
-    return lines
+    return lines + tsai_wu_lines(result)
 
 
 def _station_panel(ax, result: dict, geometry: dict) -> None:
