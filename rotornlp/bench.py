@@ -248,6 +248,14 @@ def bench_api() -> dict:
     return run()
 
 
+@benchmark("ipopt_callback")
+def bench_ipopt_callback() -> dict:
+    """SAND solve without / with Ipopt's intermediate callback (progress lines, Ctrl-C)."""
+    from rotornlp.ipopt_monitor import benchmark_overhead
+
+    return benchmark_overhead()
+
+
 @benchmark("sweep")
 def bench_sweep() -> dict:
     """Dask sweep: ply-angle analyses on 1 vs 2 worker processes, and multi-start optima.

@@ -108,3 +108,38 @@ class IpoptMonitor(ca.Callback):
 
     def _on_sigint(self, signum, frame) -> None:
         self.stop = True
+
+
+def benchmark_overhead(repeats: int = 3) -> dict:
+    """The intermediate callback's cost: the XV-15 ply_twist SAND solve (inflow 6 states)
+    from the baseline without the callback, with it silent, and with its progress lines
+    (written to a discarded stream); best of ``repeats`` solves each, one run."""
+    import io
+    import time
+    from pathlib import Path
+
+    from rotornlp.api import load
+
+    rotor = load(Path(__file__).resolve().parents[1] / "problems" / "xv15.yaml",
+                 ["design.study=ply_twist", "inflow.radial_states=6"])
+    sand = rotor.sand()
+    w0, _ = sand.start_from_analysis()
+    sink = io.StringIO()
+    times, iterations = {}, {}
+    for label, attach, say in (("without callback", False, None),
+                               ("callback, silent", True, None),
+                               ("callback, progress lines", True, sink.write)):
+        sand.attach_monitor = attach
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = sand.solve(w0, progress=say)
+            best = min(best, time.perf_counter() - t0)
+        times[label], iterations[label] = best, result.iterations
+    sand.attach_monitor = True
+    base = times["without callback"]
+    out = {f"{k} solve (s)": v for k, v in times.items()}
+    out["Ipopt iterations (each way)"] = " / ".join(str(v) for v in iterations.values())
+    out["overhead silent (%)"] = 100.0 * (times["callback, silent"] / base - 1.0)
+    out["overhead with lines (%)"] = 100.0 * (times["callback, progress lines"] / base - 1.0)
+    return out

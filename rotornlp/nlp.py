@@ -587,13 +587,20 @@ class SandProblem:
             opts[f"ipopt.{key}"] = value
         for key, value in (options or {}).items():
             opts[key] = value
-        key = tuple(sorted((k, repr(v)) for k, v in opts.items()))
+        key = tuple(sorted((k, repr(v)) for k, v in opts.items())) + (
+            ("monitor", self.attach_monitor),)
         if key not in self._solvers:
             # progress lines and Ctrl-C through Ipopt's intermediate callback (one Function
             # per NLP, attached to every solver; rotornlp.ipopt_monitor)
-            opts["iteration_callback"] = self.monitor
+            if self.attach_monitor:
+                opts["iteration_callback"] = self.monitor
             self._solvers[key] = ca.nlpsol("sand", "ipopt", self.nlp, opts)
         return self._solvers[key]
+
+    #: attach the IpoptMonitor to the solvers built (False only to measure its cost:
+    #: rotornlp.bench ipopt_callback; without it there are no progress lines and Ctrl-C
+    #: inside Ipopt is reported by CasADi as a failed solve)
+    attach_monitor = True
 
     @property
     def monitor(self) -> IpoptMonitor:
