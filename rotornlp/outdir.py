@@ -34,7 +34,8 @@ FAILED_ATTEMPT = "failed_attempt.json"
 
 def check_output_dir(out, flag: str = "--out") -> Path:
     """``out`` as a Path after checking that it is (or can be made) a writable folder; a
-    one-line ProblemError(flag, ...) otherwise. Creates the missing parents of ``out``."""
+    one-line ProblemError(flag, ...) otherwise. Creates nothing: a probe folder is made and
+    removed in ``out`` or in its nearest existing ancestor."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ProblemError(flag, f"{out} is a file, not a folder")
@@ -46,13 +47,8 @@ def check_output_dir(out, flag: str = "--out") -> Path:
     if ancestor.exists() and not ancestor.is_dir():
         raise ProblemError(flag, f"cannot create {out}: {ancestor} is a file")
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.mkdtemp(prefix=f".{out.name}.check-", dir=out.parent)
-        os.rmdir(probe)
-        if out.is_dir():
-            handle, name = tempfile.mkstemp(prefix=".write-check-", dir=out)
-            os.close(handle)
-            os.unlink(name)
+        # ``out`` itself when it exists, else where its first missing folder will be made
+        os.rmdir(tempfile.mkdtemp(prefix=".rotornlp-write-check-", dir=ancestor))
     except OSError as exc:
         raise ProblemError(flag, f"cannot write to {out}: {exc.strerror or exc}") from None
     return out
