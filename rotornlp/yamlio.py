@@ -57,6 +57,8 @@ def describe_error(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None)
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
     problem = getattr(exc, "problem", None) or "invalid YAML"
+    if isinstance(exc, yaml.constructor.ConstructorError):  # e.g. !!python/object tags
+        return f"YAML tag refused{where} (plain YAML only, nothing is constructed): {problem}"
     return f"YAML syntax error{where}: {problem}"
 
 

@@ -61,6 +61,11 @@ EXPECTED_PATHS = {
     "bad_42_yaml_syntax_error.yaml": "<file>",
     "bad_43_top_level_list.yaml": "<file>",
     "bad_44_empty_file.yaml": "<file>",
+    "bad_45_duplicate_key.yaml": "<file>",
+    "bad_46_linear_solver_unavailable.yaml": "solver.ipopt.linear_solver",
+    "bad_47_rpm_bounds_reversed.yaml": "design.rotor_speed.bounds_rpm.hover",
+    "bad_48_duplicate_condition.yaml": "<file>",
+    "bad_49_python_tag.yaml": "<file>",
 }
 
 
