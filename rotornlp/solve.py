@@ -10,7 +10,15 @@ meaningless combinations, prints the summary and returns the exit status.
 
 Bad input (any ``ProblemError``): one line ``error: <path>: <message>`` on stderr, exit
 status 2, no traceback, nothing written. Exit 0 otherwise (a baseline that violates a
-constraint is reported as FAIL, it is not bad input).
+constraint is reported as FAIL, it is not bad input). Refused as bad input too: a flag that
+would do nothing in the chosen mode (``--check`` with ``--out``, ``--design-from``, ...) and
+an ``--out`` that cannot be written (checked before any work, rotornlp.outdir).
+
+Solves: a progress line per Ipopt iteration and per stability phase on stderr unless
+``--quiet``; warnings on stderr when the answer leaves the problem's own limits
+(rotornlp.limits); result.json, report.md and the plots written as one set when the run is
+complete (rotornlp.outdir: a failed run keeps an earlier result, as failed_attempt.json).
+Ctrl-C in any phase: one line ``interrupted``, exit status 130, nothing written.
 """
 
 from __future__ import annotations
