@@ -519,11 +519,14 @@ def load_result(path) -> Result:
 
 def section_geometry(problem) -> dict:
     """The result.json ``geometry`` block: per element r/R of the midpoint, chord (m), t/c and
-    box centre offset x2 (m, toward the LE) -- what report.md's design figure draws."""
+    box centre offset x2 (m, toward the LE); the skin clearance (m) and the thin-wall limit --
+    what report.md's design figure and per-element geometry table use."""
     return {"r_R": (np.asarray(problem.element_midpoints) / problem.radius).tolist(),
             "chord_m": np.asarray(problem.chord, dtype=float).tolist(),
             "thickness_ratio": np.asarray(problem.thickness_ratio, dtype=float).tolist(),
-            "box_center_x2_m": np.asarray(problem.box_center_x2, dtype=float).tolist()}
+            "box_center_x2_m": np.asarray(problem.box_center_x2, dtype=float).tolist(),
+            "box_clearance_m": float(problem.constraints.box_clearance),
+            "thin_wall_ratio_max": problem.constraints.thin_wall_ratio_max}
 
 
 def analysis_data(problem, analysis: AnalysisResult) -> dict:

@@ -49,6 +49,34 @@ def design_lines(result: dict) -> list[str]:
     return lines
 
 
+def geometry_lines(result: dict) -> list[str]:
+    """Per element: the thin-wall ratios t_h/H and t_v/W against their limit and the smallest
+    box-inside-airfoil margin (mm, skin clearance deducted), computed from the design and the
+    geometry block by rotornlp.section.geometry (not read back from the NLP)."""
+    design, geometry = result.get("design"), result.get("geometry")
+    if not design or not geometry or "box_clearance_m" not in geometry:
+        return []
+    from rotornlp.section.geometry import box_inside_airfoil_margins, thin_wall_ratios
+
+    w, h = np.asarray(design["box_width_m"]), np.asarray(design["box_height_m"])
+    t_h = np.asarray(design["wall_thickness_horizontal_m"])
+    t_v = np.asarray(design["wall_thickness_vertical_m"])
+    ratios = np.atleast_2d(thin_wall_ratios(w, h, t_h, t_v))
+    margins = np.atleast_2d(box_inside_airfoil_margins(
+        w, h, np.asarray(geometry["box_center_x2_m"]), np.asarray(geometry["chord_m"]),
+        np.asarray(geometry["thickness_ratio"]), clearance=geometry["box_clearance_m"]))
+    limit = geometry.get("thin_wall_ratio_max")
+    text = "—" if limit is None else f"{limit:g}"
+    lines = ["", f"Section geometry per element (thin-wall limit {text}; box margin: the "
+             f"smallest of the four corner and edge margins, clearance "
+             f"{1e3 * geometry['box_clearance_m']:g} mm deducted, >= 0 inside):", "",
+             "| element | t_h/H (-) | t_v/W (-) | box margin (mm) |", "|---|---|---|---|"]
+    for i in range(len(w)):
+        lines.append(f"| {i} | {ratios[i, 0]:.4f} | {ratios[i, 1]:.4f} | "
+                     f"{1e3 * float(np.min(margins[i])):.2f} |")
+    return lines
+
+
 def tsai_wu_lines(result: dict) -> list[str]:
     """Tsai-Wu index along the span (largest over plies and contour points) per condition."""
     conditions = {n: c["tsai_wu_max"] for n, c in (result.get("conditions") or {}).items()
@@ -109,7 +137,7 @@ def constraint_lines(result: dict) -> list[str]:
         text, value, limit, margin, unit = _row(name, c, result)
         lines.append(f"| {text} | {value} | {limit} | {margin} | {unit} | "
                      f"{'yes' if c.get('active') else ''} |")
-    return lines + tsai_wu_lines(result)
+    return lines + geometry_lines(result) + tsai_wu_lines(result)
 
 
 def _station_panel(ax, result: dict, geometry: dict) -> None:
