@@ -20,6 +20,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEM = str(ROOT / "problems" / "xv15.yaml")
 FAST = ["--set", "inflow.radial_states=6", "--set", "design.study=ply"]
+pytestmark = pytest.mark.slow  # real optimizations in child processes (minutes)
 
 
 def _env():
