@@ -73,6 +73,7 @@ from rotornlp.check import check_report
 from rotornlp.errors import ProblemError
 from rotornlp.jsonio import jsonable
 from rotornlp.kkt import within
+from rotornlp.limits import result_warnings
 from rotornlp.model import RotorModel
 from rotornlp.problem import (
     DESIGN_GROUPS,
@@ -84,7 +85,7 @@ from rotornlp.problem import (
     read_document,
     set_path,
 )
-from rotornlp.report import format_angles
+from rotornlp.report_design import format_angles
 
 __all__ = ["RotorProblem", "Result", "load", "load_result", "analysis_data", "model_key",
            "nlp_key", "DESIGN_PATHS", "STRATEGIES"]
@@ -265,21 +266,31 @@ class Result:
         return json.dumps(self.data, indent=indent)
 
     def save(self, out_dir) -> Path:
-        """result.json, report.md and the PNG plots, as ``python -m rotornlp.solve --out``."""
+        """result.json, report.md and the PNG plots, as ``python -m rotornlp.solve --out``,
+        written as one set (rotornlp.outdir.publish: a temporary folder beside ``out_dir``,
+        put in place when complete; a failed run keeps an earlier result there and is
+        written as failed_attempt.json). Returns the path of the JSON written."""
+        from rotornlp.outdir import publish
         from rotornlp.report import write_plots, write_report, write_result
+        from rotornlp.report_design import write_design_plot
 
-        out = Path(out_dir)
-        path = write_result(out, self.data)
-        if self.mode == "analysis":
-            write_report(out, self.data)
-            if self.success:
-                write_plots(out, self.data)
-        elif self.data.get("design"):
-            # an optimum (optimal, or optimal but aeroelastically unstable): report and plots;
-            # a failed solve or a time limit writes result.json only
-            write_report(out, self.data)
-            write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
-        return path
+        def write(out: Path) -> None:
+            write_result(out, self.data)
+            if self.mode == "analysis":
+                write_report(out, self.data)
+                if self.success:
+                    write_plots(out, self.data)
+            elif self.data.get("design"):
+                # an optimum (optimal, or optimal but aeroelastically unstable): report and
+                # plots; a failed solve or a time limit writes result.json only
+                write_report(out, self.data)
+                write_plots(out, self.data, baseline=(self._baseline or {}).get("conditions"))
+            if self.data.get("design") and (self.mode != "analysis" or self.success):
+                write_design_plot(out, self.data, (self._baseline or {}).get("design")
+                                  if self.mode == "optimization" else None)
+
+        return publish(Path(out_dir), self.data, write,
+                       warn=lambda text: print(text, file=sys.stderr))
 
     # ---- display ---------------------------------------------------------------------------
     def table(self) -> list[tuple[str, str]]:
@@ -493,6 +504,18 @@ def load_result(path) -> Result:
     return Result(data)
 
 
+def section_geometry(problem) -> dict:
+    """The result.json ``geometry`` block: per element r/R of the midpoint, chord (m), t/c and
+    box centre offset x2 (m, toward the LE); the skin clearance (m) and the thin-wall limit --
+    what report.md's design figure and per-element geometry table use."""
+    return {"r_R": (np.asarray(problem.element_midpoints) / problem.radius).tolist(),
+            "chord_m": np.asarray(problem.chord, dtype=float).tolist(),
+            "thickness_ratio": np.asarray(problem.thickness_ratio, dtype=float).tolist(),
+            "box_center_x2_m": np.asarray(problem.box_center_x2, dtype=float).tolist(),
+            "box_clearance_m": float(problem.constraints.box_clearance),
+            "thin_wall_ratio_max": problem.constraints.thin_wall_ratio_max}
+
+
 def analysis_data(problem, analysis: AnalysisResult) -> dict:
     """The result.json dictionary of an analysis (rotornlp.analysis.AnalysisResult) of
     ``problem`` (a rotornlp.problem.Problem); a failed one has a 'message'."""
@@ -512,6 +535,8 @@ def analysis_data(problem, analysis: AnalysisResult) -> dict:
         "blade": analysis.blade,
         "timing": analysis.timing,
     }
+    data["warnings"] = result_warnings(problem, data)
+    data["geometry"] = section_geometry(problem)
     if not analysis.converged:
         data["message"] = "; ".join(f"{n}: {s.message}" for n, s in
                                     analysis.conditions.items() if not s.converged)
@@ -920,10 +945,11 @@ class RotorProblem:
         rotornlp.stability.constraint.enforced): an unstable optimum is re-solved with
         linearized eigenvalue constraints until stable ("stability_constraint" block).
 
-        ``progress``: True prints progress on stdout (Ipopt's iteration lines at print level
-        5 unless ``options`` sets one, SLSQP iterations, Newton residuals), a text stream
-        prints the Python-side lines there (Ipopt always writes to stdout); the stability
-        post-check then reports on stderr.
+        ``progress``: True prints progress on stdout (a line per Ipopt iteration through its
+        intermediate callback -- objective, constraint violation, step --, SLSQP iterations,
+        Newton residuals), a text stream prints them there; the stability post-check then
+        reports a line per phase on stderr. Ctrl-C stops Ipopt at its next iteration and
+        raises KeyboardInterrupt (no result).
         """
         problem = self._problem
         if strategy not in STRATEGIES:
@@ -956,14 +982,18 @@ class RotorProblem:
             return self._optimize_nested(strategy, progress, stability, time_limit)
         t0 = time.perf_counter()
         counts = self.build_counts
+        say = _printer(progress)  # and a line per Ipopt iteration (rotornlp.ipopt_monitor)
+        if say:
+            say(f"  set-up: CasADi graphs and the SAND NLP ({problem.n_design} design "
+                "variables)")
         sand = self.sand(stability_constraint.rows_needed(problem) if enforce else 0)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
+        if say:
+            say(f"  set-up: {sand.n_w} unknowns; baseline analysis (Newton) for the start")
         baseline = self._baseline_analysis()
         opts = dict(options or {})
-        if progress:
-            opts.setdefault("ipopt.print_level", 5)
         vectors = warm_start._vectors if warm_start is not None else None
         primal_dual = (vectors is not None and warm_start._nlp_key == self._sand_key
                        and vectors[0].shape == (sand.n_w,)
@@ -971,7 +1001,8 @@ class RotorProblem:
         t_analysis = time.perf_counter()
         if primal_dual:
             how = "warm start (primal-dual, previous solution and multipliers)"
-            opt = sand.solve(vectors[0], options=opts, lam_g0=vectors[1], lam_x0=vectors[2])
+            opt = sand.solve(vectors[0], options=opts, lam_g0=vectors[1], lam_x0=vectors[2],
+                             progress=say)
         else:
             if warm_start is not None:
                 how = "warm start (design and states of a previous result)"
@@ -990,7 +1021,7 @@ class RotorProblem:
                                    "converge")
             w0, _ = sand.start_from_analysis(analysis.design, analysis)
             t_analysis = time.perf_counter()
-            opt = sand.solve(w0, options=opts)
+            opt = sand.solve(w0, options=opts, progress=say)
         first_timing = opt.timing
         check = None
         if opt.success and stability and not sand.speed_names:  # (post-check: fixed rpm)
@@ -1032,6 +1063,8 @@ class RotorProblem:
         the stability post-check time."""
         if check is not None:
             data["timing"]["stability_s"] = check["seconds"]
+        data["warnings"] = result_warnings(self._problem, data)
+        data["geometry"] = section_geometry(self._problem)
         return Result(data, opt.history, design=opt.design if opt.success else None,
                       states=opt.states if opt.success else None,
                       sand_vectors=(opt.w, opt.lam_g, opt.lam_x), nlp_key=self._sand_key,
@@ -1118,6 +1151,9 @@ class RotorProblem:
                 for n in sand.condition_names}
             if free:  # the optimum rotor speeds (outputs above are at these)
                 data["rotor_speed_rpm"] = {n: speeds[n] * 30.0 / np.pi for n in free}
+            if hasattr(sand, "tsai_wu_spanwise"):  # every element, not only the constrained
+                for n, values in sand.tsai_wu_spanwise(opt.states, opt.design, props).items():
+                    data["conditions"][n]["tsai_wu_max"] = values
             data["blade"] = blade_summary(model, props)
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
         else:

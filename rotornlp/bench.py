@@ -248,6 +248,47 @@ def bench_api() -> dict:
     return run()
 
 
+def _callback_overhead(repeats: int = 3) -> dict:
+    """The intermediate callback's cost: the XV-15 ply_twist SAND solve (inflow 6 states)
+    from the baseline without the callback, with it silent, and with its progress lines
+    (written to a discarded stream); best of ``repeats`` solves each, one run."""
+    import io
+    import time
+    from pathlib import Path
+
+    from rotornlp.api import load
+
+    rotor = load(Path(__file__).resolve().parents[1] / "problems" / "xv15.yaml",
+                 ["design.study=ply_twist", "inflow.radial_states=6"])
+    sand = rotor.sand()
+    w0, _ = sand.start_from_analysis()
+    sink = io.StringIO()
+    times, iterations = {}, {}
+    for label, attach, say in (("without callback", False, None),
+                               ("callback, silent", True, None),
+                               ("callback, progress lines", True, sink.write)):
+        sand.attach_monitor = attach
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = sand.solve(w0, progress=say)
+            best = min(best, time.perf_counter() - t0)
+        times[label], iterations[label] = best, result.iterations
+    sand.attach_monitor = True
+    base = times["without callback"]
+    out = {f"{k} solve (s)": v for k, v in times.items()}
+    out["Ipopt iterations (each way)"] = " / ".join(str(v) for v in iterations.values())
+    out["overhead silent (%)"] = 100.0 * (times["callback, silent"] / base - 1.0)
+    out["overhead with lines (%)"] = 100.0 * (times["callback, progress lines"] / base - 1.0)
+    return out
+
+
+@benchmark("ipopt_callback")
+def bench_ipopt_callback() -> dict:
+    """SAND solve without / with Ipopt's intermediate callback (progress lines, Ctrl-C)."""
+    return _callback_overhead()
+
+
 @benchmark("sweep")
 def bench_sweep() -> dict:
     """Dask sweep: ply-angle analyses on 1 vs 2 worker processes, and multi-start optima.
@@ -354,6 +395,12 @@ def main(argv=None) -> int:
     from pathlib import Path
 
     names = list(sys.argv[1:] if argv is None else argv)
+    if "-h" in names or "--help" in names:
+        print("usage: python -m rotornlp.bench [NAME ...] [--json PATH]\n\nBenchmarks "
+              "comparing two ways in one run (all when no NAME is given):")
+        for key, function in BENCHMARKS.items():
+            print(f"  {key:20s} {(function.__doc__ or '').strip().splitlines()[0]}")
+        return 0
     json_path = None
     if "--json" in names:
         at = names.index("--json")
@@ -374,9 +421,9 @@ def main(argv=None) -> int:
                   timespec="seconds"),
               "cpus": os.cpu_count(), "load_average_start": list(os.getloadavg()),
               "benchmarks": {}}
-    for name in names:
+    for count, name in enumerate(names, 1):
         title = BENCHMARKS[name].__doc__.strip().splitlines()[0]
-        print(f"== {name}: {title}")
+        print(f"== [{count}/{len(names)}] {name}: {title}", flush=True)
         t0 = time.perf_counter()
         values = BENCHMARKS[name]()
         for key, value in values.items():

@@ -68,6 +68,7 @@ from rotornlp.blade import (
     ply_angle_value,
 )
 from rotornlp.errors import ProblemError
+from rotornlp.ipopt_monitor import IpoptMonitor
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
 
@@ -478,6 +479,17 @@ class SandProblem:
                         f"{name}: Tsai-Wu index, element {e}, every ply and contour point"))
         return blocks
 
+    def tsai_wu_spanwise(self, states: dict, design, blade_props) -> dict:
+        """condition -> the largest Tsai-Wu index over plies and contour points of every
+        element (numeric, at converged states; the NLP constrains only
+        constraints.tsai_wu_elements). Empty without material strengths."""
+        if self.problem.material.Xt is None:
+            return {}
+        return {name: [float(np.max(np.array(self._tsai_wu(ca.DM(z), design, blade_props,
+                                                            name, e))))
+                       for e in range(self.problem.n_elements)]
+                for name, z in states.items()}
+
     def _tsai_wu(self, z, design, blade_props, name, element):
         cm = self.model.conditions[name]
         parts = cm.beam.unpack(z[cm.layout.beam])
@@ -594,10 +606,28 @@ class SandProblem:
             opts[f"ipopt.{key}"] = value
         for key, value in (options or {}).items():
             opts[key] = value
-        key = tuple(sorted((k, repr(v)) for k, v in opts.items()))
+        key = tuple(sorted((k, repr(v)) for k, v in opts.items())) + (
+            ("monitor", self.attach_monitor),)
         if key not in self._solvers:
+            # progress lines and Ctrl-C through Ipopt's intermediate callback (one Function
+            # per NLP, attached to every solver; rotornlp.ipopt_monitor)
+            if self.attach_monitor:
+                opts["iteration_callback"] = self.monitor
             self._solvers[key] = ca.nlpsol("sand", "ipopt", self.nlp, opts)
         return self._solvers[key]
+
+    #: attach the IpoptMonitor to the solvers built (False only to measure its cost:
+    #: rotornlp.bench ipopt_callback; without it there are no progress lines and Ctrl-C
+    #: inside Ipopt is reported by CasADi as a failed solve)
+    attach_monitor = True
+
+    @property
+    def monitor(self) -> IpoptMonitor:
+        """The intermediate-callback Function of this NLP (built once)."""
+        if getattr(self, "_monitor", None) is None:
+            self._monitor = IpoptMonitor(int(self.nlp["x"].numel()), int(self.nlp["g"].numel()),
+                                         int(self.nlp["p"].numel()))
+        return self._monitor
 
     @property
     def solver_builds(self) -> int:
@@ -605,9 +635,11 @@ class SandProblem:
         return len(self._solvers)
 
     def solve(self, w0, options: dict | None = None, lbw=None, ubw=None, lam_g0=None,
-              lam_x0=None) -> OptimizationResult:
+              lam_x0=None, progress=None) -> OptimizationResult:
         """Ipopt from w0 (scaled unknowns). With ``lam_g0`` and ``lam_x0`` (the multipliers
-        of a previous solve of this same NLP) a primal-dual warm start (WARM_START_OPTIONS)."""
+        of a previous solve of this same NLP) a primal-dual warm start (WARM_START_OPTIONS).
+        ``progress``: a function printing one line per Ipopt iteration (IpoptMonitor).
+        Ctrl-C stops Ipopt at its next iteration and raises KeyboardInterrupt."""
         t0 = time.perf_counter()
         if self.constant_blocks:
             values = np.array(self.constant_function(w0)).ravel()
@@ -635,7 +667,8 @@ class SandProblem:
                   "lbg": self.lbg, "ubg": self.ubg}
         if warm:
             inputs.update(lam_g0=lam_g0, lam_x0=lam_x0)
-        sol = solver(**inputs)
+        sol = self.monitor.interruptible(lambda: solver(**inputs), progress,
+                                         (self.lbg, self.ubg))
         t_solve = time.perf_counter()
         stats = solver.stats()
         iterations = stats.get("iterations") or {}

@@ -11,19 +11,10 @@ import os
 from pathlib import Path
 
 from rotornlp.jsonio import jsonable
+from rotornlp.report_design import constraint_lines, design_lines, format_angles
 
 PAPER_BASELINE = {"figure_of_merit": 0.7419, "eta": 0.8213,
                   "tip_elastic_twist_deg": {"hover": 2.8, "cruise": 2.2}}
-
-
-def format_angles(value, digits: int = 3) -> str:
-    """A result's ply_angle_deg for a table: '—' (none), '5.000' (one angle) or
-    '[-5.000, 5.000]' (a layup with several design angles)."""
-    if value is None:
-        return "—"
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(f"{v:.{digits}f}" for v in value) + "]"
-    return f"{value:.{digits}f}"
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -71,24 +62,18 @@ def write_report(out_dir: Path, result: dict) -> Path:
         b = result["baseline"]
         lines.append(f"Baseline objective {b['objective']:.6f} (F_M {b['figure_of_merit']:.4f},"
                      f" eta {b['eta']:.4f}); improvement {result['improvement_percent']:.3f}%.")
+    if result.get("warnings"):
+        lines += ["", "## Warnings", "", "Outside the problem's own limits "
+                  "(rotornlp.limits):", ""] + [f"- {text}" for text in result["warnings"]]
     lines += ["", "## Flight conditions", ""] + _condition_rows(result)
     blade = result.get("blade", {})
     if blade:
         lines += ["", "## Blade", "",
                   f"Mass {blade['mass_kg']:.3f} kg, autorotational inertia "
                   f"{blade['autorotational_inertia_kg_m2']:.3f} kg m^2 (one blade)."]
-    if "constraints" in result:
-        lines += ["", "## Constraints", "", "| constraint | value | limit | active |",
-                  "|---|---|---|---|"]
-        for name, c in result["constraints"].items():
-            lim = "—" if c.get("limit") is None else f"{c['limit']:.6g}"
-            value = f"{c['value']:.6g}"
-            if c.get("where"):  # a block of many rows: its worst row and how many are active
-                value += f" at {c['where']}"
-            active = "yes" if c["active"] else ""
-            if c.get("active_rows"):
-                active += f" ({c['active_rows']} rows)"
-            lines.append(f"| {name} | {value} | {lim} | {active} |")
+
+    lines += design_lines(result)
+    lines += constraint_lines(result)
     if "kkt" in result:
         k = result["kkt"]["scaled"]
         lines += ["", "## KKT certificate (independent of Ipopt, scaled NLP)", "",
@@ -172,13 +157,18 @@ def placement_lines(placement: dict | None) -> list[str]:
     if not placement:
         return []
     state = "enforced" if placement.get("enforced") else "reported, not enforced"
+    missing = [f"{m['condition']} {m['name']}" for m in placement["modes"] if m.get("missing")]
+    found_ok = all(m.get("satisfied") for m in placement["modes"] if not m.get("missing"))
+    verdict = ("met" if placement["satisfied"] else
+               f"not determined: {', '.join(missing)} not found among the modes"
+               + ("" if found_ok else "; NOT met by the modes found") if missing else "NOT met")
     lines = ["", f"Frequency placement ({state}; margin {placement['margin_per_rev']:g}/rev): "
-             f"**{'met' if placement['satisfied'] else 'NOT met'}**.", "",
+             f"**{verdict}**.", "",
              "| condition | mode | frequency (/rev) | frequency (Hz) | nearest integer | "
              "distance (/rev) | met |", "|---|---|---|---|---|---|---|"]
     for m in placement["modes"]:
         if m.get("missing"):
-            lines.append(f"| {m['condition']} | {m['name']} | not found | | | | no |")
+            lines.append(f"| {m['condition']} | {m['name']} | not found | | | | — |")
             continue
         lines.append(f"| {m['condition']} | {m['name']} | {m['frequency_per_rev']:.3f} | "
                      f"{m['frequency_hz']:.3f} | {m['nearest_integer_per_rev']} | "

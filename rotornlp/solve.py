@@ -10,7 +10,15 @@ meaningless combinations, prints the summary and returns the exit status.
 
 Bad input (any ``ProblemError``): one line ``error: <path>: <message>`` on stderr, exit
 status 2, no traceback, nothing written. Exit 0 otherwise (a baseline that violates a
-constraint is reported as FAIL, it is not bad input).
+constraint is reported as FAIL, it is not bad input). Refused as bad input too: a flag that
+would do nothing in the chosen mode (``--check`` with ``--out``, ``--design-from``, ...) and
+an ``--out`` that cannot be written (checked before any work, rotornlp.outdir).
+
+Solves: a progress line per Ipopt iteration and per stability phase on stderr unless
+``--quiet``; warnings on stderr when the answer leaves the problem's own limits
+(rotornlp.limits); result.json, report.md and the plots written as one set when the run is
+complete (rotornlp.outdir: a failed run keeps an earlier result, as failed_attempt.json).
+Ctrl-C in any phase: one line ``interrupted``, exit status 130, nothing written.
 """
 
 from __future__ import annotations
@@ -61,12 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RESULT.json",
         help="with --analysis: evaluate the design stored in a result.json",
     )
-    parser.add_argument("--out", default="out", help="output directory (default: out)")
+    parser.add_argument("--out", help="output directory (default: out); checked before any "
+                        "work, its files replaced as one set when the run is complete")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     parser.add_argument(
         "--strategy",
         choices=("sand", "nested-fd", "nested-exact"),
-        default="sand",
         help="optimization strategy: sand (one Ipopt solve, default), nested-fd (analysis "
         "converged at every design, forward-difference gradients, SLSQP) or nested-exact "
         "(the same with exact implicit-function gradients); see rotornlp.nested",
@@ -93,48 +101,82 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports Ctrl-C
+
+
+def _refuse_meaningless(args) -> None:
+    """Flags that would do nothing in the chosen mode are bad input, not silently ignored."""
+    if args.check:
+        for given, flag in ((args.analysis, "--analysis"), (args.design_from, "--design-from"),
+                            (args.out is not None, "--out"),
+                            (args.strategy is not None, "--strategy"),
+                            (args.time_limit is not None, "--time-limit"),
+                            (args.no_stability, "--no-stability"),
+                            (args.enforce_stability, "--enforce-stability"),
+                            (args.quiet, "--quiet")):
+            if given:
+                raise ProblemError(flag, "does nothing with --check (which validates the "
+                                   "problem and writes nothing)")
+    if args.design_from and not args.analysis:
+        raise ProblemError("--design-from", "goes with --analysis")
+    if args.analysis and args.strategy is not None:
+        raise ProblemError("--strategy", "goes with optimization, not --analysis")
+    strategy = args.strategy or "sand"
+    if args.time_limit is not None and (strategy == "sand" or not args.time_limit > 0):
+        raise ProblemError("--time-limit", "must be a positive number of seconds and "
+                           "goes with --strategy nested-fd or nested-exact")
+    if args.enforce_stability and (args.no_stability or args.analysis or strategy != "sand"):
+        raise ProblemError("--enforce-stability", "goes with a SAND optimization and "
+                           "its stability post-check (not with --no-stability, "
+                           "--analysis or a nested strategy)")
+    if args.no_stability and args.analysis:
+        raise ProblemError("--no-stability", "goes with optimization, not --analysis")
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        from rotornlp.api import load
-
-        rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
-        if args.check:
-            print(rotor.check_report())
-            return EXIT_OK
-        from rotornlp.run import run_analysis, run_optimization
-
-        if args.design_from and not args.analysis:
-            raise ProblemError("--design-from", "goes with --analysis")
-        if args.analysis and args.strategy != "sand":
-            raise ProblemError("--strategy", "goes with optimization, not --analysis")
-        if args.time_limit is not None and (args.strategy == "sand" or
-                                            not args.time_limit > 0):
-            raise ProblemError("--time-limit", "must be a positive number of seconds and "
-                               "goes with --strategy nested-fd or nested-exact")
-        if args.enforce_stability and (args.no_stability or args.analysis or
-                                       args.strategy != "sand"):
-            raise ProblemError("--enforce-stability", "goes with a SAND optimization and "
-                               "its stability post-check (not with --no-stability, "
-                               "--analysis or a nested strategy)")
-        if args.no_stability and args.analysis:
-            raise ProblemError("--no-stability", "goes with optimization, not --analysis")
-        if args.analysis:
-            status, result = run_analysis(rotor, Path(args.out), args.design_from, args.quiet)
-        else:
-            status, result = run_optimization(
-                rotor, Path(args.out), args.quiet, args.strategy, args.time_limit,
-                stability=not args.no_stability,
-                enforce_stability=True if args.enforce_stability else None)
-        _summary(result, Path(args.out))
-        return status
+        return _main(args)
     except ProblemError as exc:
         print(exc.one_line(), file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # Ctrl-C in any phase (set-up, Ipopt -- stopped through its intermediate callback,
+        # the stability post-check, writing): nothing of this run is put in --out
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _main(args) -> int:
+    _refuse_meaningless(args)
+    out = None
+    if not args.check:
+        from rotornlp.outdir import check_output_dir
+
+        out = check_output_dir(args.out if args.out is not None else "out")
+    from rotornlp.api import load
+
+    rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
+    if args.check:
+        print(rotor.check_report())
+        return EXIT_OK
+    from rotornlp.run import run_analysis, run_optimization
+
+    if args.analysis:
+        status, result = run_analysis(rotor, out, args.design_from, args.quiet)
+    else:
+        status, result = run_optimization(
+            rotor, out, args.quiet, args.strategy or "sand", args.time_limit,
+            stability=not args.no_stability,
+            enforce_stability=True if args.enforce_stability else None)
+    _summary(result, out)
+    return status
 
 
 def _summary(result: dict, out: Path) -> None:
-    """A short closing summary on stdout."""
+    """A short closing summary on stdout; the result's limit warnings on stderr."""
+    for text in result.get("warnings") or ():
+        print(f"warning: {text}", file=sys.stderr)
     print(f"{result['mode']}: {result['status']}")
     for name, cond in result.get("conditions", {}).items():
         if not cond:
@@ -162,7 +204,10 @@ def _summary(result: dict, out: Path) -> None:
               f"{k['primal_infeasibility']:.2e}, complementarity {k['complementarity']:.2e}")
     if result.get("message"):
         print(f"  {result['message']}")
-    print(f"  written: {out / 'result.json'}")
+    from rotornlp.outdir import FAILED_ATTEMPT, is_result
+
+    kept = not is_result(result) and (out / FAILED_ATTEMPT).exists()
+    print(f"  written: {out / (FAILED_ATTEMPT if kept else 'result.json')}")
 
 
 if __name__ == "__main__":

@@ -36,7 +36,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("errors", ("rotornlp.errors",)),
     # numerics and plumbing every stage may use; no physics
     ("foundation", ("rotornlp.symbolic", "rotornlp.yamlio", "rotornlp.jsonio",
-                    "rotornlp.newton", "rotornlp.kkt")),
+                    "rotornlp.newton", "rotornlp.kkt", "rotornlp.ipopt_monitor",
+                    "rotornlp.limits", "rotornlp.outdir")),
     # the physical stages, each knowing nothing of the others but the foundation
     ("stages", ("rotornlp.section.*", "rotornlp.beam.*", "rotornlp.aero.*")),
     # the problem file: validated against the stages' vocabularies (materials, layup
@@ -52,6 +53,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("nlp, stability", ("rotornlp.nlp", "rotornlp.stability.*")),
     ("nested", ("rotornlp.nested",)),
     # plain-data outputs the API writes: result.json/report.md/plots, the --check text
+    ("report design", ("rotornlp.report_design",)),
     ("report, check", ("rotornlp.report", "rotornlp.check")),
     ("api", ("rotornlp.api",)),
     # the work behind a command line: analysis/optimization jobs with their files, grids
