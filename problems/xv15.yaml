@@ -182,8 +182,26 @@ constraints:
   # -> 6 deg limit. The baseline needs ~7.5 deg (hover, mean c_l = 6 C_T/sigma = 0.78) and
   # ~2.5 deg (cruise, c_l ~0.28), so neither limit is active at the start.
   alpha_075_max_deg: {hover: 10.0, cruise: 6.0}
-  tsai_wu_max: 1.0                         # DATA: Tsai-Wu at the blade root (paper) <= 1
-  tsai_wu_elements: root
+  tsai_wu_max: 1.0                         # DATA: the paper's limit, Tsai-Wu index <= 1
+  # ASSUMPTION (issue 14): strength everywhere -- every element, every ply and contour point
+  # (corners and mid-wall of the four walls), every condition, from the converged beam's
+  # stress resultants. The paper checks the root only: tsai_wu_elements: root reproduces it.
+  tsai_wu_elements: all
+  # Design guards (rotornlp.guards; issue 14: without them the 73-variable optimum was a
+  # blade with a torsional hinge in element 1, -137 deg of elastic twist, collective 153 deg).
+  # ASSUMPTION: |elastic twist| <= 15 deg at every node in every condition: five times the
+  # baseline's tip value (2.8 deg hover) and half the built-in twist range (~33 deg); beyond
+  # it the blade's shape in flight is set by the loads rather than by its manufacture.
+  elastic_twist_max_deg: 15.0
+  # ASSUMPTION: first collective torsion frequency >= 3.0/rev in every condition, by the
+  # Rayleigh static-deflection estimate of rotornlp.guards (baseline: 3.61/rev hover,
+  # 4.29/rev cruise; the collapsed design: 1.03/rev). Keeps torsion clear of the 1/rev and
+  # 2/rev airloads and forbids a torsional hinge; the eigenvalue frequencies are reported by
+  # the stability post-check (frequency_placement below).
+  torsion_frequency_min_per_rev: 3.0
+  # ASSUMPTION: collective pitch at 0.75R within the range a pitch-change system sets,
+  # -10 .. 65 deg (baseline 9.0 deg hover, 48.2 deg cruise at 300 kt): no wrap-around.
+  collective_075_range_deg: [-10.0, 65.0]
   stability: {enforce: false}              # paper: checked at the end (a post-check here)
   # Frequency placement (the paper's open problem: "frequencies near integer multiples of the
   # rotor speed"). ASSUMPTION: margin 0.1/rev, the first cantilever (collective) flap, lag and

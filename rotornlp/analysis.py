@@ -164,3 +164,33 @@ def solve_analysis(problem, design: BladeDesign | None = None, model: RotorModel
         converged=converged,
         timing={"build_s": t_build - t0, "solve_s": t_end - t_build, "total_s": t_end - t0},
     )
+
+
+#: default tolerance of equilibrium_check on the objective (absolute; the objective is
+#: O(1), and both states are Newton-converged to solver.analysis.tol ~1e-10, so two solves
+#: of one equilibrium agree to ~1e-9)
+EQUILIBRIUM_TOLERANCE = 1e-6
+
+
+def equilibrium_check(problem, design: BladeDesign, objective: float,
+                      model: RotorModel | None = None,
+                      tolerance: float = EQUILIBRIUM_TOLERANCE) -> dict:
+    """One equilibrium: re-analyse ``design`` from the rigid-blade momentum guess (no stored
+    states) and compare its objective with ``objective`` (that of the optimum's states).
+
+    A strongly coupled blade can have several steady states (issue 14: a torsional hinge gave
+    a second hover equilibrium 2.3e-4 below the optimum's); the optimizer's one is then not
+    the one the rotor reaches from rest. Returns {objective_rigid_start, objective,
+    difference, tolerance, converged, unique}; ``unique`` is False also when Newton from the
+    rigid start does not converge. Per condition the collective (deg) of the re-analysis."""
+    analysis = solve_analysis(problem, design, model)
+    out = {"objective": float(objective), "tolerance": float(tolerance),
+           "converged": bool(analysis.converged), "objective_rigid_start": None,
+           "difference": None, "unique": False,
+           "collective_deg_rigid_start": {n: c.outputs.get("collective_deg") if c.outputs
+                                          else None for n, c in analysis.conditions.items()}}
+    if analysis.converged:
+        difference = float(analysis.objective) - float(objective)
+        out.update(objective_rigid_start=float(analysis.objective), difference=difference,
+                   unique=bool(abs(difference) <= tolerance))
+    return out

@@ -1090,6 +1090,22 @@ class RotorProblem:
         return {"stable": bool(result["stable"]), "stability": result,
                 "stability_constraint": None, "seconds": time.perf_counter() - t0}
 
+    def _equilibrium(self, data: dict, opt, model) -> None:
+        """data["equilibrium"]: the optimum design re-analysed from the rigid-blade start
+        (rotornlp.analysis.equilibrium_check); a second equilibrium makes the status
+        "multiple_equilibria" (not a success: the rotor need not reach the optimum's)."""
+        from rotornlp.analysis import equilibrium_check
+
+        check = equilibrium_check(self._problem, opt.design, opt.objective, model)
+        data["equilibrium"] = check
+        if not check["unique"] and data.get("status") == "optimal":
+            data["status"] = "multiple_equilibria"
+            data["message"] = (
+                "a re-analysis of the optimum design from the rigid-blade start " +
+                (f"reaches objective {check['objective_rigid_start']:.8f}, not "
+                 f"{check['objective']:.8f}" if check["converged"] else "does not converge") +
+                ": the optimum's equilibrium is not the only one (see 'equilibrium')")
+
     def _finish_optimum(self, data: dict, sand, opt, base: dict, check, enforce: bool,
                         stability: bool = False) -> None:
         """The optimum's fields of result.json (design, constraints, states, conditions,
@@ -1137,6 +1153,8 @@ class RotorProblem:
                 data["rotor_speed_rpm"] = {n: speeds[n] * 30.0 / np.pi for n in free}
             data["blade"] = blade_summary(model, props)
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
+            if stability and not free:  # the thorough check (the command line's default)
+                self._equilibrium(data, opt, model)
         else:
             data["conditions"] = {}
 

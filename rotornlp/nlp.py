@@ -68,6 +68,11 @@ from rotornlp.blade import (
     ply_angle_value,
 )
 from rotornlp.errors import ProblemError
+from rotornlp.guards import (
+    elastic_twist_rows,
+    first_torsion_frequency_squared,
+    rodrigues_limit,
+)
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
 
@@ -94,6 +99,7 @@ class ConstraintBlock:
     kind: str  # "equality" | "inequality"
     limit: float | None = None
     description: str = ""
+    labels: list | None = None  # per row, where it is (reported for the worst row)
 
 
 @dataclass
@@ -130,7 +136,10 @@ def constraint_path(block_name: str) -> str:
     for prefix, path in (("alpha_075_", "constraints.alpha_075_max_deg."),
                          ("tip_mach_", "constraints.tip_mach_max."),
                          ("shaft_torque_", "constraints.shaft_torque_max_N_m"),
-                         ("tsai_wu_", "constraints.tsai_wu_max")):
+                         ("tsai_wu_", "constraints.tsai_wu_max"),
+                         ("elastic_twist_", "constraints.elastic_twist_max_deg"),
+                         ("torsion_frequency_", "constraints.torsion_frequency_min_per_rev"),
+                         ("collective_075_", "constraints.collective_075_range_deg")):
         if block_name.startswith(prefix):
             return path + block_name[len(prefix):] if path.endswith(".") else path
     return f"constraints ({block_name})"
@@ -323,7 +332,10 @@ class SandProblem:
         if set(c_old.alpha_075_max) != set(c.alpha_075_max) or \
                 c_old.tsai_wu_elements != c.tsai_wu_elements or \
                 c_old.box_inside_airfoil != c.box_inside_airfoil or \
-                c_old.box_clearance != c.box_clearance:
+                c_old.box_clearance != c.box_clearance or \
+                c_old.elastic_twist_max != c.elastic_twist_max or \
+                c_old.torsion_frequency_min != c.torsion_frequency_min or \
+                c_old.collective_075_range != c.collective_075_range:
             raise ValueError("update: the set of constraints changed (rebuild)")
         for v_old, v_new in zip(old.design.variables, problem.design.variables, strict=True):
             if not v_old.free and not np.array_equal(np.asarray(v_old.initial),
@@ -449,14 +461,80 @@ class SandProblem:
                     np.ones(1), "inequality", limit,
                     f"{name}: helical tip Mach sqrt((Omega R)^2 + V^2)/a"))
         if c.tsai_wu_max is not None and p.material.Xt is not None:
+            labels = self._tsai_wu_labels()
             for name in self.condition_names:
-                for e in c.tsai_wu_elements:
-                    expr = self._tsai_wu(states[name], design, blade_props, name, e)
-                    k = expr.numel()
-                    blocks.append(ConstraintBlock(
-                        f"tsai_wu_{name}_element{e}", expr, np.full(k, -np.inf),
-                        np.full(k, c.tsai_wu_max), np.ones(k), "inequality", c.tsai_wu_max,
-                        f"{name}: Tsai-Wu index, element {e}, every ply and contour point"))
+                expr = ca.vertcat(*[self._tsai_wu(states[name], design, blade_props, name, e)
+                                    for e in c.tsai_wu_elements])
+                k = expr.numel()
+                where = ("the root element" if c.tsai_wu_elements == (0,) else
+                         f"{len(c.tsai_wu_elements)} elements")
+                blocks.append(ConstraintBlock(
+                    f"tsai_wu_{name}", expr, np.full(k, -np.inf), np.full(k, c.tsai_wu_max),
+                    np.ones(k), "inequality", c.tsai_wu_max,
+                    f"{name}: Tsai-Wu index, {where}, every ply and contour point",
+                    labels=labels))
+        blocks += self._guard_blocks(states, blade_props)
+        return blocks
+
+    def _tsai_wu_labels(self) -> list:
+        """'element e, <wall> wall, <point>, ply k' of every Tsai-Wu row of one condition."""
+        from rotornlp.section.thinwall import WALL_NAMES
+
+        n_points = 3  # blade_tsai_wu_function: corners and mid-wall (strength module)
+        plies = self.model.blade.plies_per_wall
+        where = {0: "start corner", n_points - 1: "end corner"}
+        out = []
+        for e in self.problem.constraints.tsai_wu_elements:
+            for wall in WALL_NAMES:
+                for point in range(n_points):
+                    for ply in range(plies):
+                        out.append(f"element {e}, {wall} wall, "
+                                   f"{where.get(point, 'mid-wall')}, ply {ply}")
+        return out
+
+    def _guard_blocks(self, states, blade_props) -> list[ConstraintBlock]:
+        """Elastic twist, first torsion frequency and collective rows (rotornlp.guards)."""
+        c = self.problem.constraints
+        blocks = []
+        structure = blade_props.structure
+        lengths = self.model.geometry.element_lengths
+        for name in self.condition_names:
+            cm = self.condition_models[name]
+            z = states[name]
+            limit = c.elastic_twist_max.get(name)
+            if limit is not None:
+                theta = cm.beam.unpack(z[cm.layout.beam])["theta"]
+                rows = elastic_twist_rows(theta, cm.blade_axis())
+                k = rows.numel()
+                bound = rodrigues_limit(limit)
+                blocks.append(ConstraintBlock(
+                    f"elastic_twist_{name}", rows, np.full(k, -bound), np.full(k, bound),
+                    np.ones(k), "inequality", bound,
+                    f"{name}: elastic twist Rodrigues component 2 tan(phi/2) at every node, "
+                    f"|.| <= 2 tan({np.degrees(limit):g} deg / 2)",
+                    labels=[f"node {j} (r/R {r:.3f})" for j, r in enumerate(
+                        self.model.geometry.element_edges[1:] / self.problem.radius, 1)]))
+            minimum = c.torsion_frequency_min.get(name)
+            if minimum is not None:
+                omega = cm.operating.omega
+                pitch = [z[cm.layout.collective] + structure.twist[e]
+                         for e in range(len(lengths))]
+                # (omega_T / Omega)^2, smooth also where omega_T^2 < 0 (divergent estimate)
+                ratio2 = first_torsion_frequency_squared(
+                    structure.compliances, structure.masses, lengths, omega, pitch) / omega**2
+                blocks.append(ConstraintBlock(
+                    f"torsion_frequency_{name}", ratio2, np.full(1, minimum**2),
+                    np.full(1, np.inf), np.ones(1), "inequality", minimum**2,
+                    f"{name}: (first torsion frequency estimate / Omega)^2 >= "
+                    f"{minimum:g}^2 (rotornlp.guards)"))
+            pitch_range = c.collective_075_range.get(name)
+            if pitch_range is not None:
+                pitch = cm.collective_at_reference(z, structure)
+                blocks.append(ConstraintBlock(
+                    f"collective_075_{name}", pitch, np.full(1, pitch_range[0]),
+                    np.full(1, pitch_range[1]), np.ones(1), "inequality",
+                    pitch_range[1], f"{name}: collective pitch at 0.75R (rad) in "
+                    f"[{np.degrees(pitch_range[0]):g}, {np.degrees(pitch_range[1]):g}] deg"))
         return blocks
 
     def _tsai_wu(self, z, design, blade_props, name, element):
@@ -683,4 +761,6 @@ class SandProblem:
                 "active": bool(np.any(np.abs(lam) > 1e-8) or gap[worst] < 1e-7),
                 "description": block.description,
             }
+            if block.labels is not None:
+                out[block.name]["location"] = block.labels[worst]
         return out

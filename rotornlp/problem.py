@@ -204,6 +204,11 @@ SCHEMA: dict = {
                                 "conditions": LEAF},
         "shaft_torque_max_N_m": LEAF,  # a number (every condition) or {condition: N m}
         "tip_mach_max": {"*": LEAF},
+        # design guards (rotornlp.guards): a number / [lower, upper] for every condition,
+        # or {condition: ...}
+        "elastic_twist_max_deg": LEAF,
+        "torsion_frequency_min_per_rev": LEAF,
+        "collective_075_range_deg": LEAF,
     },
     "design": {
         "study": LEAF,
@@ -701,6 +706,12 @@ class Constraints:
     shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
     frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
+    # design guards (rotornlp.guards), per condition: |elastic twist| limit at every node
+    # (rad); minimum first-torsion frequency estimate (per rev); collective pitch at 0.75R
+    # range (lower, upper) (rad)
+    elastic_twist_max: Mapping[str, float] = field(default_factory=dict)
+    torsion_frequency_min: Mapping[str, float] = field(default_factory=dict)
+    collective_075_range: Mapping[str, tuple[float, float]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -1639,6 +1650,7 @@ def _validate(doc: dict, source: str | None) -> Problem:
         shaft_torque_max=torque_max,
         tip_mach_max=tip_mach_max,
         frequency_placement=_frequency_placement(k, names),
+        **_guards(k, names),
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max
@@ -1887,6 +1899,53 @@ def _whirl_flutter(root: _Node) -> WhirlFlutter | None:
         nacelle_cg_aft_of_ea=py.number("nacelle_cg_aft_of_ea_m", unit="m"),
         hub_ahead_of_ea=py.number("hub_ahead_of_ea_m", unit="m"),
         semispan=semispan, modes=tuple(modes))
+
+
+def _per_condition(node: _Node, key: str, names, parse) -> dict:
+    """{condition: parse(raw, path)} from one value for every condition or a mapping
+    {condition: value} (conditions not in the problem ignored, as tip_mach_max)."""
+    raw = node.value.get(key) if isinstance(node.value, dict) else None
+    path = _join(node.path, key)
+    if raw is None:
+        return {}
+    if isinstance(raw, dict):
+        sub = node.mapping(key)
+        for name in raw:
+            if not isinstance(name, str):
+                raise ProblemError(_join(path, name), "expected a condition name")
+        return {c: parse(raw[c], _join(sub.path, c)) for c in names if c in raw}
+    return {c: parse(raw, path) for c in names}
+
+
+def _guards(k: _Node, names) -> dict:
+    """constraints.elastic_twist_max_deg, torsion_frequency_min_per_rev,
+    collective_075_range_deg (rotornlp.guards) -> Constraints fields (SI)."""
+
+    def twist_limit(raw, path):
+        value = _to_float(raw, path)
+        _check_range(value, path, gt=0.0, lt=90.0)
+        return value * DEGREE
+
+    def frequency(raw, path):
+        value = _to_float(raw, path)
+        _check_range(value, path, gt=0.0, le=20.0)
+        return value
+
+    def pitch_range(raw, path):
+        if not isinstance(raw, list) or len(raw) != 2:
+            raise ProblemError(path, "expected [lower, upper] in deg")
+        lower, upper = (_to_float(v, _join(path, i)) for i, v in enumerate(raw))
+        for i, v in enumerate((lower, upper)):
+            _check_range(v, _join(path, i), ge=-90.0, le=90.0)
+        if not lower < upper:
+            raise ProblemError(path, f"lower {lower:g} must be below upper {upper:g}")
+        return (lower * DEGREE, upper * DEGREE)
+
+    return {"elastic_twist_max": _per_condition(k, "elastic_twist_max_deg", names, twist_limit),
+            "torsion_frequency_min": _per_condition(k, "torsion_frequency_min_per_rev", names,
+                                                    frequency),
+            "collective_075_range": _per_condition(k, "collective_075_range_deg", names,
+                                                   pitch_range)}
 
 
 def _element_indices(node: _Node, key: str, n: int) -> tuple[int, ...]:

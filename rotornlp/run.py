@@ -4,7 +4,8 @@
 the problem with ``rotornlp.api.load`` and runs one of these on the RotorProblem:
 
 * :func:`run_analysis` -- ``RotorProblem.analyze`` of the baseline, or with ``design_from``
-  of the design stored in a result.json started from its stored condition states;
+  of the design stored in a result.json started from its stored condition states (or, with
+  ``rigid_start``, from the rigid-blade guess);
 * :func:`run_optimization` -- ``RotorProblem.optimize`` with the command line's defaults:
   the stability post-check on (``stability=False`` is ``--no-stability``), Ipopt's
   iteration lines at print level >= 3 and the other progress lines on stderr unless
@@ -55,13 +56,16 @@ def stored_design(rotor: RotorProblem, path: str):
 
 
 def run_analysis(problem, out_dir: Path, design_from: str | None = None,
-                 quiet: bool = False) -> tuple[int, dict]:
-    """``--analysis [--design-from RESULT.json]``: see the module docstring."""
+                 quiet: bool = False, rigid_start: bool = False) -> tuple[int, dict]:
+    """``--analysis [--design-from RESULT.json [--rigid-start]]``: see the module docstring;
+    ``rigid_start`` ignores the stored states (Newton from the rigid-blade guess: does the
+    design have another equilibrium?)."""
     rotor = _rotor(problem)
     progress = None if quiet else sys.stderr
     if design_from:
         design, stored = stored_design(rotor, design_from)
-        result = rotor.analyze(design, warm_start=stored, progress=progress)
+        result = rotor.analyze(design, warm_start=None if rigid_start else stored,
+                               progress=progress)
     else:
         result = rotor.analyze(progress=progress)
     result.save(Path(out_dir))

@@ -72,6 +72,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="RESULT.json",
         help="with --analysis: evaluate the design stored in a result.json",
     )
+    parser.add_argument(
+        "--rigid-start",
+        action="store_true",
+        help="with --design-from: start Newton from the rigid-blade guess, not the stored "
+        "states (one equilibrium? compare the objective with the stored one)",
+    )
     parser.add_argument("--out", default="out", help="output directory (default: out)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
     parser.add_argument(
@@ -295,6 +301,8 @@ def main(argv=None) -> int:
 
         if args.design_from and not args.analysis:
             raise ProblemError("--design-from", "goes with --analysis")
+        if args.rigid_start and not args.design_from:
+            raise ProblemError("--rigid-start", "goes with --analysis --design-from")
         if args.analysis and args.strategy != "sand":
             raise ProblemError("--strategy", "goes with optimization, not --analysis")
         if args.time_limit is not None and (args.strategy == "sand" or
@@ -309,7 +317,8 @@ def main(argv=None) -> int:
         if args.no_stability and args.analysis:
             raise ProblemError("--no-stability", "goes with optimization, not --analysis")
         if args.analysis:
-            status, result = run_analysis(rotor, Path(args.out), args.design_from, args.quiet)
+            status, result = run_analysis(rotor, Path(args.out), args.design_from, args.quiet,
+                                          rigid_start=args.rigid_start)
         else:
             status, result = run_optimization(
                 rotor, Path(args.out), args.quiet, args.strategy, args.time_limit,
@@ -334,7 +343,8 @@ def _summary(result: dict, out: Path) -> None:
               f"{cond['collective_deg']:.3f} deg, tip elastic twist = "
               f"{cond['tip_elastic_twist_deg']:.3f} deg")
     if result.get("objective") is not None and result["status"] in ("converged", "optimal",
-                                                                    "unstable"):
+                                                                    "unstable",
+                                                                    "multiple_equilibria"):
         print(f"  objective = {result['objective']:.6f}")
     stability = result.get("stability")
     if isinstance(stability, dict):
@@ -344,6 +354,12 @@ def _summary(result: dict, out: Path) -> None:
               f"part {worst:+.5f} 1/s, limit {stability['max_real_part_limit']:g})")
     elif stability is not None:
         print(f"  stability: {stability}")
+    eq = result.get("equilibrium")
+    if isinstance(eq, dict):
+        print(f"  one equilibrium: {'yes' if eq['unique'] else 'NO'} (re-analysis from the "
+              f"rigid-blade start: objective "
+              + (f"{eq['objective_rigid_start']:.8f}, difference {eq['difference']:+.1e}"
+                 if eq["converged"] else "not converged") + ")")
     if "kkt" in result:
         # result.json holds a non-finite residual (a failed solve) as null: printed as nan
         k = {key: math.nan if v is None else v for key, v in result["kkt"]["scaled"].items()}
