@@ -98,7 +98,9 @@ def write_report(out_dir: Path, result: dict) -> Path:
                   "|---|---|---|---|"]
         for name, c in result["constraints"].items():
             lim = "—" if c.get("limit") is None else f"{c['limit']:.6g}"
-            lines.append(f"| {name} | {c['value']:.6g} | {lim} | {'yes' if c['active'] else ''} |")
+            where = f" (worst: {c['location']})" if c.get("location") else ""
+            lines.append(f"| {name}{where} | {c['value']:.6g} | {lim} | "
+                         f"{'yes' if c['active'] else ''} |")
     if "kkt" in result:
         k = result["kkt"]["scaled"]
         lines += ["", "## KKT certificate (independent of Ipopt, scaled NLP)", "",

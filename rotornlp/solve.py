@@ -270,6 +270,17 @@ def check_report(problem: Problem) -> str:
             alpha += f", torque <= {c.shaft_torque_max[cond.name]:g} N m"
         if cond.name in c.tip_mach_max:
             alpha += f", tip Mach <= {c.tip_mach_max[cond.name]:g}"
+        if c.tsai_wu_max is not None:
+            alpha += (f", Tsai-Wu <= {c.tsai_wu_max:g} at "
+                      + ("the root element" if c.tsai_wu_elements == (0,) else
+                         f"{len(c.tsai_wu_elements)} elements"))
+        if cond.name in c.elastic_twist_max:
+            alpha += f", |elastic twist| <= {math.degrees(c.elastic_twist_max[cond.name]):g} deg"
+        if cond.name in c.torsion_frequency_min:
+            alpha += f", torsion 1 >= {c.torsion_frequency_min[cond.name]:g}/rev (estimate)"
+        if cond.name in c.collective_075_range:
+            lo, hi = (math.degrees(v) for v in c.collective_075_range[cond.name])
+            alpha += f", collective(0.75R) in [{lo:g}, {hi:g}] deg"
         if cond.rotor_speed_free:
             lo, hi = (w * 30.0 / math.pi for w in cond.omega_bounds)
             alpha += f"; rotor speed free in [{lo:g}, {hi:g}] rpm"
