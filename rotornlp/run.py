@@ -13,7 +13,8 @@ the problem with ``rotornlp.api.load`` and runs one of these on the RotorProblem
 
 Each returns (exit status, result dict) after ``Result.save(out_dir)`` wrote result.json,
 report.md and the plots. Exit status: 0 converged / optimal, 3 solver failure, infeasible,
-time limit or aeroelastically unstable (the result says which). Bad input raises
+time limit, aeroelastically unstable or an optimum with a second equilibrium
+(``multiple_equilibria``; the result says which). Bad input raises
 rotornlp.errors.ProblemError before anything is written. Either function also takes a
 validated rotornlp.problem.Problem (``RotorProblem.from_problem``).
 """

@@ -243,3 +243,10 @@ def test_bad_guard_value_on_the_command_line_exits_2():
     assert run.stderr.strip().count("\n") == 0
     assert "constraints.torsion_frequency_min_per_rev" in run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_rigid_start_goes_with_design_from():
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--analysis",
+                          "--rigid-start"], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2
+    assert run.stderr.strip() == "error: --rigid-start: goes with --analysis --design-from"

@@ -102,6 +102,18 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
     assert kkt["complementarity"] <= 1e-8
     for name in ("blade_mass", "thin_wall_ratio", "box_inside_airfoil", "alpha_075_hover"):
         assert name in result["constraints"]
+    # issue 14: a blade an engineer would build -- strength everywhere, the guards hold
+    # (limits of problems/xv15.yaml, Ipopt's feasibility 1e-8 on scaled rows), one
+    # equilibrium (re-analysis from the rigid-blade start, 1e-6 on the objective)
+    for c in ("hover", "cruise"):
+        assert result["constraints"][f"tsai_wu_{c}"]["value"] <= 1.0 + 1e-8
+        assert "element" in result["constraints"][f"tsai_wu_{c}"]["location"]
+        twist = np.abs(result["conditions"][c]["elastic_twist"]["deg"])
+        assert twist.max() <= 15.0 * (1 + 1e-6)
+        assert -10.0 - 1e-6 <= result["conditions"][c]["collective_deg"] <= 65.0 + 1e-6
+    if result["status"] == "optimal":
+        assert result["equilibrium"]["unique"]
+        assert abs(result["equilibrium"]["difference"]) <= 1e-6
     re_out = tmp_path / "re"
     run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--analysis",
                           "--design-from", str(out / "result.json"), "--out", str(re_out),
