@@ -202,11 +202,13 @@ constraints:
   # ASSUMPTION: collective pitch at 0.75R within the range a pitch-change system sets,
   # -10 .. 65 deg (baseline 9.0 deg hover, 48.2 deg cruise at 300 kt): no wrap-around.
   collective_075_range_deg: [-10.0, 65.0]
-  # DATA: the paper's optimization has stability among its constraints. enforce: true --
-  # every optimum is post-checked (eigenvalues of the converged SAND Jacobians, whirl
-  # flutter) and an unstable one re-solved with the linearized eigenvalue constraints
-  # (rotornlp.stability.constraint); false: a post-check only.
-  stability: {enforce: true}
+  # DATA: the paper's optimization has stability among its constraints. Every optimum of the
+  # command line is post-checked (eigenvalues of the converged SAND Jacobians, whirl flutter;
+  # status unstable, exit 3, if it fails); enforce: true (or --enforce-stability) re-solves
+  # an unstable one with the linearized eigenvalue constraints (rotornlp.stability.
+  # constraint), which work at fixed rotor speeds only -- so false here keeps the rotor-speed
+  # study (design.rotor_speed.free) one --set away. The guarded main job is stable as is.
+  stability: {enforce: false}
   # Frequency placement (the paper's open problem: "frequencies near integer multiples of the
   # rotor speed"). ASSUMPTION: margin 0.1/rev, the first cantilever (collective) flap, lag and
   # torsion modes in both conditions; reported in the stability post-check, enforced (with
