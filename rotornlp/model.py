@@ -119,8 +119,8 @@ class RotorModel:
         # limit warnings of rotornlp.limits; the NLP constrains it at 0.75R)
         mid = 0.5 * (edges[:-1] + edges[1:]) * np.cos(self.geometry.precone) / self.geometry.radius
         mid = [float(r) for r in mid if r >= self.problem.aero_span[0] / self.problem.radius]
-        alpha_span = [float(np.degrees(float(cm.angle_of_attack_at(z, blade_props.structure, r))))
-                      for r in mid]
+        alpha_mid = [float(np.degrees(float(cm.angle_of_attack_at(z, blade_props.structure, r))))
+                     for r in mid]
         out = {
             "collective_deg": float(np.degrees(collective_075)),
             "CT": perf["CT"],
@@ -137,7 +137,7 @@ class RotorModel:
             "tip_displacement_m": u[:, -1].tolist(),
             "inflow": {"r_R": inflow_r.tolist(), "lambda": inflow},
             "elastic_twist": {"r_R": r_R, "deg": np.degrees(twist_points).tolist()},
-            "angle_of_attack": {"r_R": mid, "deg": alpha_span},
+            "angle_of_attack": {"r_R": mid, "deg": alpha_mid},
             "helical_tip_mach": float(cm.helical_tip_mach()),
         }
         if cm.operating.airspeed > 0:

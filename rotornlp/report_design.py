@@ -149,6 +149,8 @@ def constraint_lines(result: dict) -> list[str]:
         text, value, limit, margin, unit = _row(name, c, result)
         if c.get("where"):  # a block of many rows: its worst row
             value += f" at {c['where']}"
+        elif c.get("location"):
+            value += f" at {c['location']}"
         active = "yes" if c.get("active") else ""
         if c.get("active_rows"):
             active += f" ({c['active_rows']} rows)"

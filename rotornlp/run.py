@@ -4,14 +4,16 @@
 the problem with ``rotornlp.api.load`` and runs one of these on the RotorProblem:
 
 * :func:`run_analysis` -- ``RotorProblem.analyze`` of the baseline, or with ``design_from``
-  of the design stored in a result.json started from its stored condition states;
+  of the design stored in a result.json started from its stored condition states (or, with
+  ``rigid_start``, from the rigid-blade guess);
 * :func:`run_optimization` -- ``RotorProblem.optimize`` with the command line's defaults:
   the stability post-check on (``stability=False`` is ``--no-stability``), a progress
   line per Ipopt iteration and per stability phase on stderr unless ``quiet``.
 
 Each returns (exit status, result dict) after ``Result.save(out_dir)`` wrote result.json,
 report.md and the plots. Exit status: 0 converged / optimal, 3 solver failure, infeasible,
-time limit or aeroelastically unstable (the result says which). Bad input raises
+time limit, aeroelastically unstable or an optimum with a second equilibrium
+(``multiple_equilibria``; the result says which). Bad input raises
 rotornlp.errors.ProblemError before anything is written. Either function also takes a
 validated rotornlp.problem.Problem (``RotorProblem.from_problem``).
 """
@@ -51,17 +53,20 @@ def stored_design(rotor: RotorProblem, path: str):
 
 
 def run_analysis(problem, out_dir: Path, design_from: str | None = None,
-                 quiet: bool = False) -> tuple[int, dict]:
-    """``--analysis [--design-from RESULT.json]``: see the module docstring."""
+                 quiet: bool = False, rigid_start: bool = False) -> tuple[int, dict]:
+    """``--analysis [--design-from RESULT.json [--rigid-start]]``: see the module docstring;
+    ``rigid_start`` ignores the stored states (Newton from the rigid-blade guess: does the
+    design have another equilibrium?)."""
     rotor = _rotor(problem)
     progress = None if quiet else sys.stderr
     if design_from:
         design, stored = stored_design(rotor, design_from)
-        if not stored.data.get("states"):
+        if not stored.data.get("states") and not rigid_start:
             print(f"warning: --design-from: {design_from} has no condition states; the "
                   "analysis starts from the baseline's and may land on another equilibrium "
                   "than the one stored", file=sys.stderr)
-        result = rotor.analyze(design, warm_start=stored, progress=progress)
+        result = rotor.analyze(design, warm_start=None if rigid_start else stored,
+                               progress=progress)
         _compare_stored(stored.data, result.data, design_from)
     else:
         result = rotor.analyze(progress=progress)

@@ -48,6 +48,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # one flight condition: beam + loads + inflow + trim on a BladeStructure
     ("rotor", ("rotornlp.rotor",)),
     ("model", ("rotornlp.model",)),
+    # design guards (issue 14): limits on the beam states and section data of a condition
+    ("guards", ("rotornlp.guards",)),
     ("analysis", ("rotornlp.analysis",)),
     # the SAND NLP and the aeroelastic stability (linearization, constraint)
     ("nlp, stability", ("rotornlp.nlp", "rotornlp.stability.*")),
