@@ -68,12 +68,12 @@ from rotornlp.blade import (
     ply_angle_value,
 )
 from rotornlp.errors import ProblemError
-from rotornlp.ipopt_monitor import IpoptMonitor
 from rotornlp.guards import (
     elastic_twist_rows,
     first_torsion_frequency_squared,
     rodrigues_limit,
 )
+from rotornlp.ipopt_monitor import IpoptMonitor
 from rotornlp.kkt import certificate
 from rotornlp.model import RotorModel
 
