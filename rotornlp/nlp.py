@@ -242,8 +242,9 @@ class SandProblem:
                                           "(set_linear_design_rows)"))
         kept, dropped = [], []
         for block in blocks:
-            jac = ca.jacobian(block.expression, w)
-            (kept if jac.nnz() > 0 else dropped).append(block)
+            # structural dependence on w (= a structurally nonzero Jacobian), without
+            # forming the Jacobian (that symbolic derivative cost ~2 s of the build)
+            (kept if ca.depends_on(block.expression, w) else dropped).append(block)
         self.blocks, self.constant_blocks = kept, dropped
         g = ca.vertcat(*[b.expression for b in kept])
         self.lbg = np.concatenate([b.lower for b in kept])
