@@ -290,6 +290,37 @@ def bench_stability_gradient() -> dict:
     return run()
 
 
+#: Benchmarks left out of a bare ``python -m rotornlp.bench`` (each runs the command-line jobs
+#: in fresh processes for many minutes; name them to run them).
+SLOW = {"jobs", "scaling"}
+
+
+@benchmark("jobs")
+def bench_jobs() -> dict:
+    """Command-line jobs end to end, each in its own process: cold (first) vs warm (repeat).
+
+    The main job with its stability post-check, ``--set design.study=ply``, ``--analysis``,
+    ``python -m rotornlp.stability --no-fan``, and SAND against nested-fd on the full problem
+    (the nested run capped at 300 s, so the ratio is a lower bound). Peak RSS per process.
+    See rotornlp.perf.jobs."""
+    from rotornlp.perf import jobs
+
+    out = jobs(repeats=2, nested_time_limit=300.0)
+    return {**out["summary"], "_details": out}
+
+
+@benchmark("scaling")
+def bench_scaling() -> dict:
+    """The main job at 12, 24 and 48 elements: wall time, peak RSS and the growth exponent.
+
+    Each in its own process, per-element problem data interpolated at the new element
+    midpoints. See rotornlp.perf.scaling."""
+    from rotornlp.perf import scaling
+
+    out = scaling()
+    return {**out["summary"], "_details": out}
+
+
 def _json_value(value):
     """A benchmark value for JSON: numbers and text as they are, anything else as text."""
     if isinstance(value, (bool, int, str)) or value is None:
@@ -301,6 +332,23 @@ def _json_value(value):
     return number if number == number and abs(number) != float("inf") else str(value)
 
 
+def _parser():
+    import argparse
+
+    lines = [f"  {name:20s} {BENCHMARKS[name].__doc__.strip().splitlines()[0]}"
+             for name in BENCHMARKS]
+    parser = argparse.ArgumentParser(
+        prog="python -m rotornlp.bench",
+        description="Benchmarks comparing two ways of doing the same work in one run; each "
+                    "prints both times and their ratio. With no NAME, every benchmark but "
+                    f"{' and '.join(sorted(SLOW))} runs.",
+        epilog="benchmarks:\n" + "\n".join(lines),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("names", nargs="*", metavar="NAME", help="benchmarks to run")
+    parser.add_argument("--json", metavar="PATH", help="also write the results to PATH")
+    return parser
+
+
 def main(argv=None) -> int:
     """``python -m rotornlp.bench [NAME ...] [--json PATH]``: with ``--json`` the printed
     results are also written to PATH with the command, the UTC start/end times, the CPU
@@ -310,17 +358,11 @@ def main(argv=None) -> int:
     import os
     from pathlib import Path
 
-    names = list(sys.argv[1:] if argv is None else argv)
-    json_path = None
-    if "--json" in names:
-        at = names.index("--json")
-        if at + 1 >= len(names) or names[at + 1].startswith("-"):
-            print("error: --json: expected a file path", file=sys.stderr)
-            return 2
-        json_path = Path(names[at + 1])
-        del names[at: at + 2]
+    args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
+    names = list(args.names)
+    json_path = Path(args.json) if args.json else None
     if not names:
-        names = list(BENCHMARKS)
+        names = [name for name in BENCHMARKS if name not in SLOW]
     unknown = [name for name in names if name not in BENCHMARKS]
     if unknown:
         print(f"error: unknown benchmark {unknown[0]!r} (known: {', '.join(BENCHMARKS)})",
@@ -333,15 +375,18 @@ def main(argv=None) -> int:
               "benchmarks": {}}
     for name in names:
         title = BENCHMARKS[name].__doc__.strip().splitlines()[0]
-        print(f"== {name}: {title}")
+        print(f"== {name}: {title}", flush=True)
         t0 = time.perf_counter()
         values = BENCHMARKS[name]()
+        details = values.pop("_details", None)
         for key, value in values.items():
             text = f"{value:.4g}" if isinstance(value, float) else str(value)
-            print(f"   {key:45s} {text}")
+            print(f"   {key:45s} {text}", flush=True)
         record["benchmarks"][name] = {
             "title": title, "wall_s": time.perf_counter() - t0,
             "results": {key: _json_value(value) for key, value in values.items()}}
+        if details is not None:
+            record["benchmarks"][name]["details"] = details
     if json_path is not None:
         record["finished_utc"] = datetime.datetime.now(datetime.UTC).isoformat(
             timespec="seconds")
