@@ -46,6 +46,14 @@ class NewtonSolver:
         self.residual = ca.Function("r", [x, s], [r])
         self.jacobian = ca.Function("j", [x, s], [ca.jacobian(r, x)])
 
+    @classmethod
+    def from_functions(cls, residual, jacobian) -> NewtonSolver:
+        """A solver on given callables: residual(x, s) -> r and jacobian(x, s) -> dr/dx
+        (CasADi sparse DM), e.g. rows of an NLP's Jacobian that already exists."""
+        solver = cls.__new__(cls)
+        solver.residual, solver.jacobian = residual, jacobian
+        return solver
+
     def _newton(self, x, s, tol, max_iter, callback, history):
         r = np.array(self.residual(x, s)).ravel()
         norm = np.max(np.abs(r)) if r.size else 0.0

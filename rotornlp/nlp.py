@@ -536,6 +536,84 @@ class SandProblem:
                 if n in self.speed_offsets else self.nominal_speeds[n]
                 for n in self.condition_names}
 
+    def jacobian_function(self) -> ca.Function:
+        """(g, dg/dw) at (w, p): the Jacobian of an Ipopt solver already built (no new
+        derivative graph), else derived once and kept."""
+        if self._solvers:
+            return next(iter(self._solvers.values())).get_function("nlp_jac_g")
+        if getattr(self, "_jacobian", None) is None:
+            self._jacobian = ca.Function("sand_jac_g", [self.nlp["x"], self.p_sym],
+                                         [self.g, ca.jacobian(self.g, self.nlp["x"])])
+        return self._jacobian
+
+    def newton_analysis(self, design: BladeDesign, initial_states: dict):
+        """The analysis of ``design`` (its fixed groups as built) by Newton on this NLP's own
+        residual rows and Jacobian (:meth:`jacobian_function`), each condition's states from
+        ``initial_states`` (e.g. those of an optimum): no graph is built. The rows and
+        unknowns are the NLP's scaled ones and the test is solver.analysis.tol on their
+        max-norm, as rotornlp.analysis. None when the NLP has free rotor speeds or the
+        design's fixed groups differ from the built ones (then use solve_analysis)."""
+        from rotornlp.analysis import AnalysisResult, ConditionSolution, blade_summary
+        from rotornlp.newton import NewtonSolver
+
+        t0 = time.perf_counter()
+        free = free_vector(self.problem, design)
+        rebuilt = design_with_free(self.problem, self.base, free)
+        if self.speed_names or not all(np.array_equal(
+                np.asarray(ca.DM(rebuilt.group(k))), np.asarray(ca.DM(design.group(k))))
+                for k in DESIGN_ORDER):
+            return None
+        jacobian = self.jacobian_function()
+        rows, offset = {}, 0
+        for block in self.blocks:
+            k = int(np.size(block.lower))
+            rows[block.name] = slice(offset, offset + k)
+            offset += k
+        w = np.zeros(self.n_w)
+        w[: self.n_design] = free / self.d_scale
+        for name in self.condition_names:
+            lo, hi = self.offsets[name]
+            w[lo:hi] = np.asarray(initial_states[name], dtype=float) / self.z_scales[name]
+        blade_props = self.model.blade.properties(design)
+        t_build = time.perf_counter()
+        conditions = {}
+        for name in self.condition_names:
+            (lo, hi), r_rows = self.offsets[name], rows[f"residual_{name}"]
+
+            def at(x, lo=lo, hi=hi):
+                trial = w.copy()
+                trial[lo:hi] = x
+                return trial
+
+            def residual(x, s, r_rows=r_rows):
+                return np.array(self.functions(at(x))[1]).ravel()[r_rows]
+
+            def jac(x, s, r_rows=r_rows, lo=lo, hi=hi):
+                return jacobian(at(x), self.parameter_values)[1][r_rows, lo:hi]
+
+            result = NewtonSolver.from_functions(residual, jac).solve(
+                w[lo:hi], tol=self.problem.solver.analysis_tol,
+                max_iter=self.problem.solver.analysis_max_iter, steps=1, max_halvings=0)
+            z = result.x * self.z_scales[name]
+            unscaled = float(np.max(np.abs(residual(result.x, 1.0) * self.r_scales[name])))
+            sol = ConditionSolution(name, z, result.converged, result.iterations,
+                                    result.residual_norm, unscaled, message=result.message)
+            if sol.converged:
+                sol.outputs = self.model.condition_outputs(name, z, design, blade_props)
+            conditions[name] = sol
+        converged = all(c.converged for c in conditions.values())
+        objective = None
+        if converged:
+            weights = self.problem.objective.weights
+            objective = float(sum(float(weights.get(n, 0.0)) * c.outputs["metric"]
+                                  for n, c in conditions.items()))
+        t_end = time.perf_counter()
+        return AnalysisResult(design=design, conditions=conditions,
+                              blade=blade_summary(self.model, blade_props),
+                              objective=objective, converged=converged,
+                              timing={"build_s": t_build - t0, "solve_s": t_end - t_build,
+                                      "total_s": t_end - t0})
+
     def start_from_analysis(self, design: BladeDesign | None = None, analysis=None):
         """w0 from a converged analysis of ``design`` (default: the baseline)."""
         design = design or self.base

@@ -50,6 +50,27 @@ def test_reanalysis_reproduces_the_optimum(ply_optimum):
     assert analysis.objective == pytest.approx(result.objective, rel=1e-8)
 
 
+def test_newton_on_the_nlp_rows_matches_the_analysis_path(ply_optimum):
+    """SandProblem.newton_analysis (Newton on the NLP's residual rows and Jacobian, the
+    post-check's re-analysis) against rotornlp.analysis (its own graphs and scaling), both
+    started 2% off the optimum's states so that Newton has to iterate. Both stop at a
+    scaled residual <= 1e-10 with quadratic convergence (the last step is far below it):
+    the converged states agree to 1e-9 relative (1e-10 scaled rows, conditioning of the
+    beam/inflow Jacobian ~10) and F_M, eta to 1e-10."""
+    problem, sand, _, result = ply_optimum
+    start = {n: z * (1 + 0.02 * np.cos(np.arange(z.size))) for n, z in result.states.items()}
+    ours = sand.newton_analysis(result.design, start)
+    reference = solve_analysis(problem, result.design, sand.model, initial_states=start)
+    assert ours.converged and reference.converged
+    for name, ref in reference.conditions.items():
+        mine = ours.conditions[name]
+        assert mine.iterations >= 2 and ref.iterations >= 2
+        scale = np.maximum(np.abs(ref.z), 1e-6 * np.max(np.abs(ref.z)))
+        assert np.max(np.abs(mine.z - ref.z) / scale) < 1e-9
+        assert mine.outputs["metric"] == pytest.approx(ref.outputs["metric"], abs=1e-10)
+    assert ours.objective == pytest.approx(result.objective, rel=1e-8)
+
+
 def test_objective_gradient_matches_nested_finite_differences(ply_optimum):
     """d objective / d ply angle of the nested analysis (central differences of converged
     analyses) equals the SAND reduced gradient at the optimum: zero (interior optimum), or

@@ -304,8 +304,12 @@ class StabilityConstraint:
     def evaluate(self, result) -> Iterate:
         """Post-check of a SAND result: re-analysis from its states (Newton confirms that
         equilibrium), stability_check with the linear systems kept."""
-        analysis = solve_analysis(self.problem, result.design, self.model,
-                                  initial_states=result.states)
+        # Newton on the NLP's own residual rows and Jacobian (no new graph); the analysis
+        # path's graphs only if that does not apply or does not converge
+        analysis = self.sand.newton_analysis(result.design, result.states)
+        if analysis is None or not analysis.converged:
+            analysis = solve_analysis(self.problem, result.design, self.model,
+                                      initial_states=result.states)
         if not analysis.converged:
             raise RuntimeError("the re-analysis of the SAND optimum did not converge")
         systems = {}
