@@ -156,9 +156,9 @@ def refined_document(document: dict, elements: int) -> dict:
     return doc
 
 
-def scaling(element_counts=(12, 24, 48), timeout: float = 1800.0) -> dict:
-    """The main job (``--no-stability``: the post-check's cost is listed apart) at 12, 24
-    and 48 elements, each in its own process: wall time, peak RSS, the result.json split,
+def scaling(element_counts=(12, 24, 48), timeout: float = 1200.0) -> dict:
+    """The main job (with its stability post-check) at 12, 24 and 48 elements, each in its
+    own process (killed after ``timeout`` s): wall time, peak RSS, the result.json split,
     and the growth exponent d log(time) / d log(N) of a least-squares line."""
     import yaml
 

@@ -1,0 +1,132 @@
+"""Cost of the command-line jobs (issue 15): results/perf_benchmark.{json,md}.
+
+    python results/make_perf_benchmark.py             # runs python -m rotornlp.bench jobs scaling
+    python results/make_perf_benchmark.py --md-only   # the .md again from the stored .json
+
+The JSON is the record of ``python -m rotornlp.bench jobs scaling --json
+results/perf_benchmark.json`` (every case: command, wall time, peak RSS, exit status, load
+averages at its start and end, the result.json timing split); the Markdown tables are written
+from it, never typed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+JSON = HERE / "perf_benchmark.json"
+MD = HERE / "perf_benchmark.md"
+
+LABELS = {
+    "main": "main job (`python -m rotornlp.solve problems/xv15.yaml`, post-check included)",
+    "ply": "`--set design.study=ply`",
+    "analysis": "`--analysis`",
+    "stability_cli": "`python -m rotornlp.stability problems/xv15.yaml --no-fan`",
+    "sand_full_no_stability": "SAND, full problem, `--no-stability`",
+    "nested_fd_full": "nested-fd, full problem, `--no-stability`, capped",
+}
+
+
+def _load(values) -> str:
+    return f"{values[0]:.1f}"
+
+
+def jobs_table(details: dict) -> list[str]:
+    lines = ["| job | run | wall s | peak RSS MB | exit | status | load at start / end |",
+             "|---|---|---|---|---|---|---|"]
+    for name, runs in details["cases"].items():
+        for k, run in enumerate(runs):
+            label = "cold (first)" if k == 0 and len(runs) > 1 else (
+                "warm (repeat)" if k else "single")
+            status = (run.get("timing") or {}).get("status", "")
+            lines.append(f"| {LABELS.get(name, name)} | {label} | {run['wall_s']:.1f} | "
+                         f"{run['peak_rss_MB']:.0f} | {run['exit']} | {status} | "
+                         f"{_load(run['load_start'])} / {_load(run['load_end'])} |")
+    return lines
+
+
+def split_table(details: dict) -> list[str]:
+    lines = ["| run | graph build s | start analysis s | Ipopt set-up s | Ipopt s | "
+             "iterations | Ipopt ms / iteration | stability post-check s | wall s |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for k, run in enumerate(details["cases"]["main"]):
+        t = run.get("timing") or {}
+        if "solve_s" not in t:
+            continue
+        per = 1000 * t["solve_s"] / max(int(t.get("iterations") or 1), 1)
+        lines.append(f"| {'cold' if k == 0 else 'warm'} | {t['build_s']:.2f} | "
+                     f"{t.get('start_analysis_s', float('nan')):.2f} | {t['setup_s']:.2f} | "
+                     f"{t['solve_s']:.2f} | {t.get('iterations')} | {per:.1f} | "
+                     f"{t.get('stability_s', float('nan')):.2f} | {run['wall_s']:.1f} |")
+    return lines
+
+
+def scaling_table(details: dict, summary: dict) -> list[str]:
+    lines = ["| elements | design variables | wall s | peak RSS MB | status | build s | "
+             "Ipopt set-up s | Ipopt s | iterations | post-check s | load at start |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for n, run in details["cases"].items():
+        t = run.get("timing") or {}
+
+        def num(key, t=t):
+            return f"{t[key]:.2f}" if isinstance(t.get(key), (int, float)) else "-"
+
+        lines.append(f"| {n} | {1 + 6 * int(n)} | {run['wall_s']:.1f} | "
+                     f"{run['peak_rss_MB']:.0f} | {t.get('status', run['exit'])} | "
+                     f"{num('build_s')} | {num('setup_s')} | {num('solve_s')} | "
+                     f"{t.get('iterations', '-')} | {num('stability_s')} | "
+                     f"{_load(run['load_start'])} |")
+    lines.append("")
+    lines.append(f"Growth exponent of the wall time, d log t / d log N (least squares over "
+                 f"the three): **{summary['growth exponent (wall)']:.2f}**.")
+    return lines
+
+
+def markdown(record: dict) -> str:
+    out = ["# Cost of the command-line jobs (issue 15)", "",
+           "Written by `results/make_perf_benchmark.py` from `perf_benchmark.json` (the record "
+           "of `" + record["command"] + " --json results/perf_benchmark.json`). Each job runs "
+           "in its own Python process as a user types it; wall time from process start to "
+           "exit, peak RSS of that process (`os.wait4`). Started "
+           f"{record['started_utc']} on {record['cpus']} CPUs, load average "
+           f"{_load(record['load_average_start'])} at the start and "
+           f"{_load(record.get('load_average_end', [float('nan')]))} at the end: the machine "
+           "is shared, compare cases of this run with each other, not with another run.", ""]
+    bench = record["benchmarks"]
+    if "jobs" in bench:
+        details, summary = bench["jobs"]["details"], bench["jobs"]["results"]
+        out += ["## Jobs, cold and warm", ""] + jobs_table(details) + [""]
+        out += ["Split of the main job (its result.json `timing`):", ""]
+        out += split_table(details) + [""]
+        key = next(k for k in summary if k.startswith("nested-fd / SAND"))
+        out += [f"SAND against nested-fd on the full problem (nested capped at "
+                f"{details['nested_time_limit_s']:g} s, status "
+                f"`{summary['nested-fd status at the cap']}`): nested-fd / SAND wall time "
+                f"{'>= ' if key.endswith('>=') else ''}**{summary[key]:.3g}**.", ""]
+    if "scaling" in bench:
+        details, summary = bench["scaling"]["details"], bench["scaling"]["results"]
+        out += ["## Main job against the number of elements", ""]
+        out += scaling_table(details, summary) + [""]
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--md-only", action="store_true",
+                        help="only rewrite perf_benchmark.md from perf_benchmark.json")
+    parser.add_argument("--benchmarks", nargs="*", default=["jobs", "scaling"])
+    args = parser.parse_args()
+    if not args.md_only:
+        subprocess.run([sys.executable, "-m", "rotornlp.bench", *args.benchmarks,
+                        "--json", str(JSON)], check=True, cwd=HERE.parent)
+    MD.write_text(markdown(json.loads(JSON.read_text())))
+    print(f"written: {MD}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
