@@ -867,13 +867,31 @@ class RotorProblem:
     def _analysis_data(self, analysis: AnalysisResult) -> dict:
         return analysis_data(self._problem, analysis)
 
-    def _baseline_analysis(self, history: list | None = None) -> AnalysisResult:
-        """The analysis of the baseline design, cached while the model and design stay."""
+    def _baseline_key(self):
         design = baseline_design(self._problem)
-        key = (model_key(self._problem), _freeze(design.as_dict()))
+        return design, (model_key(self._problem), _freeze(design.as_dict()))
+
+    def _baseline_analysis(self, history: list | None = None, sand=None) -> AnalysisResult:
+        """The analysis of the baseline design, cached while the model and design stay.
+        ``sand``: a SandProblem of this problem whose Newton on its own rows and Jacobian
+        (SandProblem.newton_analysis, from the rigid-blade guesses) is tried first."""
+        design, key = self._baseline_key()
         if key not in self._baseline_cache:
             record: list = []
-            self._baseline_cache = {key: (self._analysis(design, history=record), record)}
+            analysis = None
+            if sand is not None:
+                def callback(name, iteration, norm):
+                    record.append({"condition": name, "continuation": 1.0,
+                                   "iteration": int(iteration), "residual_norm": float(norm)})
+
+                props = sand.model.blade.properties(design)
+                guesses = {n: cm.initial_guess(props.structure)
+                           for n, cm in sand.model.conditions.items()}
+                analysis = sand.newton_analysis(design, guesses, callback)
+            if analysis is None or not analysis.converged:
+                record = []
+                analysis = self._analysis(design, history=record)
+            self._baseline_cache = {key: (analysis, record)}
         cached, record = self._baseline_cache[key]
         if history is not None:
             history.extend(record)
@@ -977,10 +995,18 @@ class RotorProblem:
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
         t_build = time.perf_counter()
-        baseline = self._baseline_analysis()
         opts = dict(options or {})
         if progress:
             opts.setdefault("ipopt.print_level", 5)
+        prebuilt = 0.0
+        if warm_start is None and start is None and not sand.speed_names and \
+                self._baseline_key()[1] not in self._baseline_cache:
+            # the cold-start solver first: the baseline analysis then runs Newton on its
+            # Jacobian instead of building graphs of its own (its time counts as set-up)
+            t_solver = time.perf_counter()
+            sand.solver(opts)
+            prebuilt = time.perf_counter() - t_solver
+        baseline = self._baseline_analysis(sand=sand if prebuilt else None)
         vectors = warm_start._vectors if warm_start is not None else None
         primal_dual = (vectors is not None and warm_start._nlp_key == self._sand_key
                        and vectors[0].shape == (sand.n_w,)
@@ -1036,8 +1062,8 @@ class RotorProblem:
         data["timing"] = {
             "build_s": t_build - t0,
             "rebuilt": {k: after[k] - counts[k] for k in after},
-            "start_analysis_s": t_analysis - t_build,
-            "setup_s": first_timing["setup_s"],
+            "start_analysis_s": t_analysis - t_build - prebuilt,
+            "setup_s": first_timing["setup_s"] + prebuilt,
             "solve_s": first_timing["solve_s"],
             "total_s": time.perf_counter() - t0,
         }

@@ -546,13 +546,14 @@ class SandProblem:
                                          [self.g, ca.jacobian(self.g, self.nlp["x"])])
         return self._jacobian
 
-    def newton_analysis(self, design: BladeDesign, initial_states: dict):
+    def newton_analysis(self, design: BladeDesign, initial_states: dict, callback=None):
         """The analysis of ``design`` (its fixed groups as built) by Newton on this NLP's own
         residual rows and Jacobian (:meth:`jacobian_function`), each condition's states from
         ``initial_states`` (e.g. those of an optimum): no graph is built. The rows and
         unknowns are the NLP's scaled ones and the test is solver.analysis.tol on their
         max-norm, as rotornlp.analysis. None when the NLP has free rotor speeds or the
-        design's fixed groups differ from the built ones (then use solve_analysis)."""
+        design's fixed groups differ from the built ones (then use solve_analysis).
+        ``callback(condition, iteration, norm)`` sees every Newton iterate."""
         from rotornlp.analysis import AnalysisResult, ConditionSolution, blade_summary
         from rotornlp.newton import NewtonSolver
 
@@ -591,9 +592,12 @@ class SandProblem:
             def jac(x, s, r_rows=r_rows, lo=lo, hi=hi):
                 return jacobian(at(x), self.parameter_values)[1][r_rows, lo:hi]
 
+            report = (None if callback is None else
+                      lambda s, it, norm, _name=name: callback(_name, it, norm))
             result = NewtonSolver.from_functions(residual, jac).solve(
                 w[lo:hi], tol=self.problem.solver.analysis_tol,
-                max_iter=self.problem.solver.analysis_max_iter, steps=1, max_halvings=0)
+                max_iter=self.problem.solver.analysis_max_iter, steps=1, max_halvings=0,
+                callback=report)
             z = result.x * self.z_scales[name]
             unscaled = float(np.max(np.abs(residual(result.x, 1.0) * self.r_scales[name])))
             sol = ConditionSolution(name, z, result.converged, result.iterations,
