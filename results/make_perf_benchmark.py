@@ -89,13 +89,15 @@ def scaling_table(details: dict, summary: dict) -> list[str]:
 def markdown(record: dict) -> str:
     out = ["# Cost of the command-line jobs (issue 15)", "",
            "Written by `results/make_perf_benchmark.py` from `perf_benchmark.json` (the record "
-           "of `" + record["command"] + " --json results/perf_benchmark.json`). Each job runs "
+           "of `" + record["command"] + "` with `--json`). Each job runs "
            "in its own Python process as a user types it; wall time from process start to "
            "exit, peak RSS of that process (`os.wait4`). Started "
            f"{record['started_utc']} on {record['cpus']} CPUs, load average "
            f"{_load(record['load_average_start'])} at the start and "
            f"{_load(record.get('load_average_end', [float('nan')]))} at the end: the machine "
            "is shared, compare cases of this run with each other, not with another run.", ""]
+    if record.get("note"):
+        out += [f"Note: {record['note']}.", ""]
     bench = record["benchmarks"]
     if "jobs" in bench:
         details, summary = bench["jobs"]["details"], bench["jobs"]["results"]
@@ -119,8 +121,21 @@ def main() -> int:
     parser.add_argument("--md-only", action="store_true",
                         help="only rewrite perf_benchmark.md from perf_benchmark.json")
     parser.add_argument("--benchmarks", nargs="*", default=["jobs", "scaling"])
+    parser.add_argument("--merge", nargs="+", metavar="JSON",
+                        help="combine the records of separate bench runs (e.g. jobs and "
+                             "scaling run at the same time) into perf_benchmark.json")
     args = parser.parse_args()
-    if not args.md_only:
+    if args.merge:
+        records = [json.loads(Path(p).read_text()) for p in args.merge]
+        merged = dict(records[0])
+        merged["command"] = "; ".join(r["command"] for r in records)
+        merged["note"] = (f"{len(records)} bench processes run at the same time "
+                          "(their cases disturb each other as much as the other load)")
+        merged["load_average_end"] = records[-1].get("load_average_end")
+        merged["finished_utc"] = max(r.get("finished_utc", "") for r in records)
+        merged["benchmarks"] = {k: v for r in records for k, v in r["benchmarks"].items()}
+        JSON.write_text(json.dumps(merged, indent=2) + "\n")
+    elif not args.md_only:
         subprocess.run([sys.executable, "-m", "rotornlp.bench", *args.benchmarks,
                         "--json", str(JSON)], check=True, cwd=HERE.parent)
     MD.write_text(markdown(json.loads(JSON.read_text())))

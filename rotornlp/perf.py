@@ -156,7 +156,7 @@ def refined_document(document: dict, elements: int) -> dict:
     return doc
 
 
-def scaling(element_counts=(12, 24, 48), timeout: float = 1200.0) -> dict:
+def scaling(element_counts=(12, 24, 48), timeout: float = 900.0) -> dict:
     """The main job (with its stability post-check) at 12, 24 and 48 elements, each in its
     own process (killed after ``timeout`` s): wall time, peak RSS, the result.json split,
     and the growth exponent d log(time) / d log(N) of a least-squares line."""
