@@ -2,6 +2,7 @@
 
     python results/make_perf_benchmark.py             # runs python -m rotornlp.bench jobs scaling
     python results/make_perf_benchmark.py --md-only   # the .md again from the stored .json
+    python results/make_perf_benchmark.py --ab-base DIR   # main job of an older tree vs this
 
 The JSON is the record of ``python -m rotornlp.bench jobs scaling --json
 results/perf_benchmark.json`` (every case: command, wall time, peak RSS, exit status, load
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -20,6 +22,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 JSON = HERE / "perf_benchmark.json"
 MD = HERE / "perf_benchmark.md"
+AB = HERE / "perf_ab.json"
 
 LABELS = {
     "main": "main job (`python -m rotornlp.solve problems/xv15.yaml`, post-check included)",
@@ -86,6 +89,63 @@ def scaling_table(details: dict, summary: dict) -> list[str]:
     return lines
 
 
+def run_ab(base_tree: Path, repeats: int = 1) -> list[dict]:
+    """The main job of an older tree (``git archive COMMIT | tar -x -C DIR``) and of this
+    one, alternating, each in its own process: a before/after ratio in one time window."""
+    sys.path.insert(0, str(HERE.parent))
+    from rotornlp.perf import run_case
+
+    cases = []
+    for k in range(repeats):
+        for label, root in (("before", base_tree), ("after", HERE.parent)):
+            out = Path(f"/tmp/rotornlp_ab_{label}_{k}")
+            env_root = str(Path(root).resolve())
+            old = os.environ.get("PYTHONPATH")
+            os.environ["PYTHONPATH"] = env_root
+            cwd = os.getcwd()
+            os.chdir(env_root)
+            try:
+                case = run_case(["rotornlp.solve", "problems/xv15.yaml", "--quiet",
+                                 "--out", str(out)])
+            finally:
+                os.chdir(cwd)
+                if old is None:
+                    os.environ.pop("PYTHONPATH")
+                else:
+                    os.environ["PYTHONPATH"] = old
+            data = json.loads((out / "result.json").read_text())
+            case.update(label=label, tree=env_root, timing=data["timing"],
+                        status=data["status"], objective=data["objective"])
+            cases.append(case)
+    return cases
+
+
+def ab_table(cases: list[dict]) -> list[str]:
+    keys = ("build_s", "start_analysis_s", "setup_s", "solve_s", "stability_s")
+    lines = ["| run | wall s | graph build s | start analysis s | Ipopt set-up s | Ipopt s | "
+             "post-check s | peak RSS MB | status | objective | load at start / end |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for case in cases:
+        t = case["timing"]
+        cells = " | ".join(f"{t[k]:.1f}" for k in keys)
+        lines.append(f"| {case['label']} | {case['wall_s']:.1f} | {cells} | "
+                     f"{case['peak_rss_MB']:.0f} | {case['status']} | "
+                     f"{case['objective']:.15f} | {_load(case['load_start'])} / "
+                     f"{_load(case['load_end'])} |")
+    before = [c for c in cases if c["label"] == "before"]
+    after = [c for c in cases if c["label"] == "after"]
+    if before and after:
+        lines += ["", "before / after: " + ", ".join(
+            f"{name} {before[0]['timing'][k] / after[0]['timing'][k]:.2f}"
+            for name, k in (("graph build", "build_s"), ("Ipopt", "solve_s"),
+                            ("post-check", "stability_s")))
+            + f", wall {before[0]['wall_s'] / after[0]['wall_s']:.2f}. The Ipopt set-up is "
+            f"the same work in both runs (ratio "
+            f"{before[0]['timing']['setup_s'] / after[0]['timing']['setup_s']:.2f}): that is "
+            "the spread of this time window, and only a ratio well beyond it is a result."]
+    return lines
+
+
 def markdown(record: dict) -> str:
     out = ["# Cost of the command-line jobs (issue 15)", "",
            "Written by `results/make_perf_benchmark.py` from `perf_benchmark.json` (the record "
@@ -116,6 +176,16 @@ def markdown(record: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+def ab_markdown(cases: list[dict]) -> str:
+    out = ["## Main job before and after (one time window)", "",
+           "Written by `results/make_perf_benchmark.py --ab-base DIR` from `perf_ab.json`: the "
+           "main job of the tree in DIR (`before`) and of this tree (`after`), alternating, "
+           "each in its own process on the shared 2-core machine; its result.json split. "
+           "Under this load every number is many times its quiet value; the ratios are the "
+           "result.", ""]
+    return "\n".join(out + ab_table(cases)) + "\n"
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--md-only", action="store_true",
@@ -124,7 +194,13 @@ def main() -> int:
     parser.add_argument("--merge", nargs="+", metavar="JSON",
                         help="combine the records of separate bench runs (e.g. jobs and "
                              "scaling run at the same time) into perf_benchmark.json")
+    parser.add_argument("--ab-base", metavar="DIR",
+                        help="also run the before/after main job against the tree in DIR")
     args = parser.parse_args()
+    if args.ab_base:
+        AB.write_text(json.dumps({"base_tree": args.ab_base,
+                                  "cases": run_ab(Path(args.ab_base))}, indent=2) + "\n")
+        args.md_only = True
     if args.merge:
         records = [json.loads(Path(p).read_text()) for p in args.merge]
         merged = dict(records[0])
@@ -138,7 +214,16 @@ def main() -> int:
     elif not args.md_only:
         subprocess.run([sys.executable, "-m", "rotornlp.bench", *args.benchmarks,
                         "--json", str(JSON)], check=True, cwd=HERE.parent)
-    MD.write_text(markdown(json.loads(JSON.read_text())))
+    parts = []
+    if JSON.exists():
+        parts.append(markdown(json.loads(JSON.read_text())))
+    else:
+        parts.append("# Cost of the command-line jobs (issue 15)\n\nNo `perf_benchmark.json` "
+                     "yet: `python results/make_perf_benchmark.py` runs `python -m "
+                     "rotornlp.bench jobs scaling` (tens of minutes on a quiet machine).\n")
+    if AB.exists():
+        parts.append(ab_markdown(json.loads(AB.read_text())["cases"]))
+    MD.write_text("\n".join(parts))
     print(f"written: {MD}")
     return 0
 
