@@ -28,7 +28,7 @@ LABELS = {
     "main": "main job (`python -m rotornlp.solve problems/xv15.yaml`, post-check included)",
     "ply": "`--set design.study=ply`",
     "analysis": "`--analysis`",
-    "stability_cli": "`python -m rotornlp.stability problems/xv15.yaml --no-fan`",
+    "stability_cli": "`python -m rotornlp.stability problems/xv15.yaml` (fan diagram included)",
     "sand_full_no_stability": "SAND, full problem, `--no-stability`",
     "nested_fd_full": "nested-fd, full problem, `--no-stability`, capped",
 }

@@ -300,8 +300,9 @@ def bench_jobs() -> dict:
     """Command-line jobs end to end, each in its own process: cold (first) vs warm (repeat).
 
     The main job with its stability post-check, ``--set design.study=ply``, ``--analysis``,
-    ``python -m rotornlp.stability --no-fan``, and SAND against nested-fd on the full problem
-    (the nested run capped at 300 s, so the ratio is a lower bound). Peak RSS per process.
+    ``python -m rotornlp.stability`` (fan diagram included), and SAND against nested-fd on
+    the full problem (the nested run capped at 300 s, so the ratio is a lower bound). Peak
+    RSS per process.
     See rotornlp.perf.jobs."""
     from rotornlp.perf import jobs
 

@@ -84,7 +84,7 @@ def jobs(repeats: int = 2, nested_time_limit: float = 600.0) -> dict:
             "main": ["rotornlp.solve", PROBLEM, "--quiet"],
             "ply": ["rotornlp.solve", PROBLEM, "--set", "design.study=ply", "--quiet"],
             "analysis": ["rotornlp.solve", PROBLEM, "--analysis", "--quiet"],
-            "stability_cli": ["rotornlp.stability", PROBLEM, "--no-fan"],
+            "stability_cli": ["rotornlp.stability", PROBLEM],
         }
         for name, args in cases.items():
             runs = []
