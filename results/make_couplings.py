@@ -99,12 +99,25 @@ STUDIES = [
 
 
 def baseline(overrides=()) -> dict:
-    res = solve_analysis(load_problem(PROBLEM, overrides=list(overrides)))
-    return {"objective": res.objective,
+    problem = load_problem(PROBLEM, overrides=list(overrides))
+    res = solve_analysis(problem)
+    return {"ply_deg": reference_ply_deg(problem), "objective": res.objective,
             "figure_of_merit": res.conditions["hover"].outputs["figure_of_merit"],
             "eta": res.conditions["cruise"].outputs["eta"],
             "tip_elastic_twist_deg": {n: res.conditions[n].outputs["tip_elastic_twist_deg"]
                                       for n in ("hover", "cruise")}}
+
+
+def reference_ply_deg(problem) -> float:
+    """The CUS ply angle (deg) of the problem's baseline design (problems/xv15.yaml)."""
+    from rotornlp.blade import baseline_design
+
+    return float(np.degrees(np.mean(baseline_design(problem).ply_angle)))
+
+
+def whirl_requirement_kt() -> float:
+    """The whirl-flutter speed requirement (kt) of problems/xv15.yaml."""
+    return float(load_problem(PROBLEM).whirl_flutter.requirement_kt)
 
 
 def _angles_deg(value) -> list[float]:
@@ -239,9 +252,10 @@ def sweep_markdown(out: dict) -> list[str]:
     sweeps = out.get("stability_sweep")
     if not sweeps:
         return []
+    grid = [p["ply_deg"] for p in next(iter(sweeps.values()))]
     lines = ["", "## Stable windows of the single-angle families (ply-angle sweep)", "",
-             f"Analysis and isolated-rotor post-check at ply angles {SWEEP_DEG[0]:g} to "
-             f"{SWEEP_DEG[-1]:g} deg in {SWEEP_DEG[1] - SWEEP_DEG[0]:g}-deg steps (the rest of "
+             f"Analysis and isolated-rotor post-check at ply angles {grid[0]:g} to "
+             f"{grid[-1]:g} deg in {grid[1] - grid[0]:g}-deg steps (the rest of "
              "the blade at the baseline; whirl flutter not evaluated, see above). Stable: "
              "every real part <= 0 in hover and cruise.", "",
              "| family | stable ply angles (deg) | best stable on the grid: ply (deg), "
@@ -264,6 +278,8 @@ def sweep_markdown(out: dict) -> list[str]:
 def stability_markdown(out: dict) -> list[str]:
     if "stability_baseline" not in out:
         return []
+    requirement = out["whirl_requirement_kt"]
+    base_ply = out["baseline"]["ply_deg"]
 
     def cells(st):
         least = st["least_damped"]
@@ -277,17 +293,20 @@ def stability_markdown(out: dict) -> list[str]:
              "Post-check of rotornlp.stability at each optimum (`--stability-only` reruns it "
              "from the stored designs): the largest real part (1/s) of the isolated-rotor "
              "collective and cyclic systems (cyclic in the rotating frame) with the type of "
-             "that mode, and the whirl-flutter speed (requirement 360 kt). Stable: every real "
-             "part <= 0 and whirl flutter above 360 kt. These optima were found without the "
+             f"that mode, and the whirl-flutter speed (requirement {requirement:.0f} kt). "
+             f"Stable: every real part <= 0 and whirl flutter above {requirement:.0f} kt. "
+             "These optima were found without the "
              "stability constraint, as the paper's coupling studies were (angle-of-attack "
              "constraints only). The whirl-flutter model is a rigid-blade proprotor (the "
              "design's mass and twist, rotornlp.stability.whirl), so the ply angles do not "
              "change its flutter speed.", "",
              "| design | ply angle(s), deg | objective | max Re hover (mode) | max Re cruise "
              "(mode) | whirl flutter (kt) | stable |", "|---|---|---|---|---|---|---|",
-             f"| baseline (CUS 5 deg) | 5.00 | {out['baseline']['objective']:.5f} | "
+             f"| baseline (CUS {base_ply:g} deg) | {base_ply:.2f} | "
+             f"{out['baseline']['objective']:.5f} | "
              f"{cells(out['stability_baseline'])} |",
-             f"| uncoupled box (0 deg) | 0.00 | {out['uncoupled_0deg']['objective']:.5f} | "
+             f"| uncoupled box ({out['uncoupled_0deg']['ply_deg']:g} deg) | "
+             f"{out['uncoupled_0deg']['ply_deg']:.2f} | {out['uncoupled_0deg']['objective']:.5f} | "
              f"{cells(out['stability_uncoupled_0deg'])} |"]
     for r in out["studies"]:
         if "stability" in r:
@@ -309,7 +328,7 @@ def _angles_text(angles, limit=4):
     return "[" + ", ".join(f"{a:.2f}" for a in angles) + "]"
 
 
-def markdown(rows, base, total_seconds, uncoupled) -> str:
+def markdown(rows, base, total_seconds, uncoupled, paper_baseline) -> str:
     lines = [
         "# Layup families: optimum ply angle(s) per coupling (paper Tables 2-4, Other "
         "Couplings)",
@@ -322,7 +341,8 @@ def markdown(rows, base, total_seconds, uncoupled) -> str:
         "every angle (CUS: the 5 deg baseline). Improvement: of F_M (hover only), eta "
         "(cruise only) or 0.5 F_M + 0.5 eta (both) over our baseline (CUS 5 deg: F_M "
         f"{base['figure_of_merit']:.4f}, eta {base['eta']:.4f}, objective "
-        f"{base['objective']:.5f}); the paper's over its own baseline (0.7419 / 0.8213).",
+        f"{base['objective']:.5f}); the paper's over its own baseline "
+        f"({paper_baseline['figure_of_merit']} / {paper_baseline['eta']}).",
         "",
         "| family | weights | ply angle(s), deg | F_M | eta | improvement % | paper: ply, "
         "F_M, eta, improvement % | tip elastic twist hover / cruise, deg | Ipopt | iters | "
@@ -365,18 +385,29 @@ def markdown(rows, base, total_seconds, uncoupled) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> int:
-    if "--stability-only" in sys.argv[1:]:
-        out = json.loads((HERE / "couplings.json").read_text())
-        if "--sweep-only" not in sys.argv[1:]:
-            add_stability(out)
-        stability_sweep(out)
-        (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
-        (HERE / "couplings.md").write_text(
-            markdown(out["studies"], out["baseline"], out["total_seconds"],
-                     out["uncoupled_0deg"])
-            + "\n".join(stability_markdown(out) + sweep_markdown(out)) + "\n")
-        return 0
+INPUTS = ("couplings.json", "paper_values.json")
+OUTPUT = "couplings.md"
+
+
+def render(data: dict) -> str:
+    """couplings.md from couplings.json and paper_values.json (nothing solved)."""
+    paper, data = data["paper_values.json"], data["couplings.json"]
+    return (markdown(data["studies"], data["baseline"], data["total_seconds"],
+                     data["uncoupled_0deg"], paper["baseline"])
+            + "\n".join(stability_markdown(data) + sweep_markdown(data)) + "\n")
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """The family optima and their post-checks into out/couplings.json; ``--stability-only``
+    redoes the post-checks (``--sweep-only``: only the ply sweep) on the stored JSON."""
+    out_json = Path(out) / "couplings.json"
+    if "--stability-only" in argv:
+        data = json.loads(out_json.read_text())
+        if "--sweep-only" not in argv:
+            add_stability(data)
+        stability_sweep(data)
+        out_json.write_text(json.dumps(data, indent=2, default=float) + "\n")
+        return
     t0 = time.perf_counter()
     base = baseline()
     # the uncoupled box: every ply at 0 deg (CUS 0 deg), analysis
@@ -397,16 +428,15 @@ def main() -> int:
         for start in EXTRA_STARTS.get(name, []):
             run(name, overrides + [f"section.layup.ply_angle_deg={start}"], "both", True)
     total = time.perf_counter() - t0
-    out = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
-           "studies": rows}
-    add_stability(out)
-    stability_sweep(out)
-    (HERE / "couplings.json").write_text(json.dumps(out, indent=2, default=float) + "\n")
-    (HERE / "couplings.md").write_text(markdown(rows, base, total, uncoupled) + "\n".join(
-        stability_markdown(out) + sweep_markdown(out)) + "\n")
+    data = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
+            "whirl_requirement_kt": whirl_requirement_kt(), "studies": rows}
+    add_stability(data)
+    stability_sweep(data)
+    out_json.write_text(json.dumps(data, indent=2, default=float) + "\n")
     print(f"total {total:.0f} s")
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

@@ -408,18 +408,29 @@ def plot(data: dict, path: Path) -> None:
     fig.savefig(path, dpi=120)
 
 
-def main() -> int:
-    if "--plot-only" in sys.argv:  # table and figure again from the stored JSON
-        data = json.loads((HERE / "rotor_speed.json").read_text())
-        data.setdefault("tip_mach_max", dict(load_problem(PROBLEM).constraints.tip_mach_max))
+INPUTS = ("rotor_speed.json",)
+OUTPUT = "rotor_speed.md"
+
+
+def render(data: dict) -> str:
+    """rotor_speed.md from rotor_speed.json (nothing solved)."""
+    return markdown(data)
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """The rotor-speed optima into out/rotor_speed.json and rotor_speed.png; ``--plot-only``
+    redraws the figure from the stored JSON."""
+    out = Path(out)
+    if "--plot-only" in argv:
+        data = json.loads((out / "rotor_speed.json").read_text())
     else:
         data = run()
-    (HERE / "rotor_speed.json").write_text(json.dumps(data, indent=1) + "\n")
-    (HERE / "rotor_speed.md").write_text(markdown(data))
-    plot(data, HERE / "rotor_speed.png")
-    print(f"written rotor_speed.json/.md/.png ({data['seconds']:.0f} s)")
-    return 0
+        (out / "rotor_speed.json").write_text(json.dumps(data, indent=1) + "\n")
+    plot(data, out / "rotor_speed.png")
+    print(f"written rotor_speed.json/.png ({data['seconds']:.0f} s)")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

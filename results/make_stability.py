@@ -205,8 +205,19 @@ def markdown(result):
     return "\n".join(lines) + "\n"
 
 
-def main() -> int:
+INPUTS = ("stability.json",)
+OUTPUT = "stability.md"
+
+
+def render(data: dict) -> str:
+    """stability.md from stability.json (nothing solved)."""
+    return markdown(data)
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """Post-checks, ply sweep and whirl sweep into out/stability.json and the two figures."""
     t0 = time.perf_counter()
+    out = Path(out)
     problem = load_problem(PROBLEM)
     model = RotorModel(problem)
     result = {}
@@ -229,15 +240,15 @@ def main() -> int:
     result["ply_sweep"] = ply_sweep(problem, model)
     speeds = np.arange(100.0, 500.1, 10.0)
     result["whirl_sweep"] = whirl_sweep(problem, model, base, analysis, speeds)
-    (HERE / "stability.json").write_text(json.dumps(result, indent=1))
-    (HERE / "stability.md").write_text(markdown(result))
-    plot_ply(result["ply_sweep"], HERE / "stability_ply_sweep.png")
+    (out / "stability.json").write_text(json.dumps(result, indent=1))
+    plot_ply(result["ply_sweep"], out / "stability_ply_sweep.png")
     plot_whirl(result["whirl_sweep"],
                result["baseline"]["stability"]["whirl_flutter"]["flutter_speed_kt"],
-               HERE / "stability_whirl.png")
+               out / "stability_whirl.png")
     print(f"done in {time.perf_counter() - t0:.0f} s")
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

@@ -1,7 +1,7 @@
 """Fan diagrams and frequency placement of the XV-15 blade (issue 6): run from the repository
 root,
 
-    /work/venv/bin/python results/make_stability_fan.py [--only fan|P1|P2] [--render]
+    python results/make_stability_fan.py [--only fan|P1|P2]   # --render: md from JSON
 
 * fan: the fan diagram (rotornlp.stability.fan: cantilever-blade rotating frequencies against
   rotor speed, 0.6-1.1 x the condition's rpm, hover and cruise) of the baseline and of the
@@ -33,7 +33,6 @@ from rotornlp.stability.fan import fan_diagram, fan_markdown, plot_fan_diagram
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = HERE.parent / "problems" / "xv15.yaml"
-OUT_JSON = HERE / "stability_fan.json"
 
 
 def fan_of(problem, design, label, png):
@@ -119,7 +118,7 @@ def _discussion(data: dict) -> list[str]:
         fp = entry["frequency_placement"]
         bad = [f"{m['condition']} {m['name']} {m['frequency_per_rev']:.3f}/rev" for m in
                fp["modes"] if not m["satisfied"]]
-        lines.append(f"* {entry['label']}: within 0.1/rev of an integer: "
+        lines.append(f"* {entry['label']}: within {fp['margin_per_rev']:g}/rev of an integer: "
                      + (", ".join(bad) if bad else "none") + ".")
     p1, p2 = data.get("P1"), data.get("P2")
     if p1:
@@ -129,8 +128,12 @@ def _discussion(data: dict) -> list[str]:
                      f"{p1['unconstrained']['objective']:.6f} -> "
                      f"{p1['reported']['objective']:.6f}.")
     if p2:
+        lag = next(m for m in p2["placement_start"]
+                   if m["condition"] == "hover" and m["name"] == "collective lag 1")
+        target = lag["nearest"] + p2["frequency_placement_postcheck"]["margin_per_rev"]
         lines.append(f"* P2 (the six-mode set with twist): {p2['status']} -- {p2['reason']}. "
-                     "The hover lag 1 mode at 1.04/rev must reach 1.1/rev while the hover "
+                     f"The hover lag 1 mode at {lag['frequency_per_rev']:.2f}/rev must reach "
+                     f"{target:g}/rev while the hover "
                      "cyclic lag instability of the ply + twist optimum is removed; the "
                      "linearized rows are mostly infeasible together (relaxed re-solves), and "
                      "the accepted steps trade the objective for the merit (placement "
@@ -153,7 +156,9 @@ def markdown(data: dict) -> str:
              "method in rotornlp.stability.constraint).", ""]
     for entry in data.get("fan", []):
         lines += [f"## {entry['label']}: `{entry['png']}`", "", *fan_markdown(entry["fan"]), "",
-                  "Placement check of the problem file's set (0.1/rev, not enforced here):", "",
+                  "Placement check of the problem file's set "
+                  f"({entry['frequency_placement']['margin_per_rev']:g}/rev, not enforced here):",
+                  "",
                   *_placement_table(entry["frequency_placement"]), "",
                   f"({entry['seconds']:.0f} s)", ""]
     lines += _discussion(data)
@@ -201,17 +206,22 @@ def markdown(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser()
+INPUTS = ("stability_fan.json",)
+OUTPUT = "stability_fan.md"
+
+
+def render(data: dict) -> str:
+    """stability_fan.md from stability_fan.json (nothing solved)."""
+    return markdown(data)
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """The fan diagrams and placement runs (``--only fan|P1|P2``) into out/stability_fan.json."""
+    parser = argparse.ArgumentParser(prog="make_stability_fan.py")
     parser.add_argument("--only", choices=["fan", "P1", "P2"], action="append")
-    parser.add_argument("--render", action="store_true",
-                        help="only rewrite stability_fan.md from stability_fan.json")
-    args = parser.parse_args()
-    if args.render:
-        data = json.loads(OUT_JSON.read_text())
-        (HERE / "stability_fan.md").write_text(markdown(data))
-        return 0
-    data = json.loads(OUT_JSON.read_text()) if OUT_JSON.exists() and args.only else {}
+    args = parser.parse_args(list(argv))
+    out_json = Path(out) / "stability_fan.json"
+    data = json.loads(out_json.read_text()) if out_json.exists() and args.only else {}
     for key in args.only or ["fan", "P2", "P1"]:
         t0 = time.perf_counter()
         if key == "fan":
@@ -227,10 +237,10 @@ def main() -> int:
                                        "ply + twist, the problem file's placement set",
                                        png="fan_diagram_placed_ply_twist.png")
         print(f"{key} done in {time.perf_counter() - t0:.0f} s", flush=True)
-        OUT_JSON.write_text(json.dumps(data, indent=1, default=float))
-        (HERE / "stability_fan.md").write_text(markdown(data))
-    return 0
+        out_json.write_text(json.dumps(data, indent=1, default=float))
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
