@@ -1,11 +1,15 @@
-"""Regenerate the tables and plots of results/ (see results/README.md).
+"""The XV-15 baseline, the ply-angle sweep (paper Fig. 7) and the SAND studies (paper Table 2,
+the ply + twist starts S1/S2, all 73 variables): see results/README.md.
 
-    python results/make_results.py            # baseline, ply sweep, SAND studies
-    python results/make_results.py --tables   # only the markdown blocks, from the JSON/md
+    python results/make_results.py            # baseline, ply sweep, SAND studies (~10 min)
+    python results/make_results.py --quick --out DIR   # baseline, ply sweep, ply-only study
+    python results/make_results.py --render   # baseline.md from the stored JSON
 
-baseline.md and paper_comparison.md are prose around blocks this script writes between their
-``<!-- begin NAME`` and ``<!-- end NAME -->`` lines: baseline.md's baseline and ply-sweep
-tables, paper_comparison.md's KKT bounds of the SAND studies.
+Compute writes ``baseline.json`` (the analysis of the baseline: both conditions, the Newton
+convergence, the inflow-state convergence of F_M), ``ply_sweep.json`` / ``ply_sweep.png`` and
+``sand_studies.json`` (``improvement_vs_baseline_percent`` compares each optimum with the XV-15
+baseline design's value of the same objective, ``xv15_baseline_objective``). Render writes
+``baseline.md`` from baseline.json, ply_sweep.json, sand_studies.json and paper_values.json.
 """
 
 from __future__ import annotations
@@ -16,51 +20,64 @@ import sys
 import time
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from rotornlp.aero.atmosphere import FT, KT  # noqa: E402
-from rotornlp.analysis import solve_analysis  # noqa: E402
-from rotornlp.nlp import SandProblem  # noqa: E402
-from rotornlp.problem import load_problem  # noqa: E402
+from rotornlp.aero.atmosphere import FT, KT
+from rotornlp.analysis import solve_analysis
+from rotornlp.model import GAUSS_POINTS
+from rotornlp.nlp import SandProblem
+from rotornlp.problem import load_problem
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
+INPUTS = ("baseline.json", "ply_sweep.json", "sand_studies.json", "paper_values.json")
+OUTPUT = "baseline.md"
+INFLOW_STATES = (8, 12, 16, 20)
+STUDIES = {
+    "ply_both": ["design.study=ply"],
+    "ply_hover": ["design.study=ply", "objective.weights.hover=1.0",
+                  "objective.weights.cruise=0.0"],
+    "ply_cruise": ["design.study=ply", "objective.weights.hover=0.0",
+                   "objective.weights.cruise=1.0"],
+    "ply_twist_S1": ["design.study=ply_twist"],
+    "all_73": ["design.study=all"],
+}
+
+
+# --- compute ---------------------------------------------------------------------------------
+def _condition_record(problem, solution) -> dict:
+    cond = problem.condition(solution.name)
+    out = solution.outputs
+    keys = ("figure_of_merit", "eta", "metric", "collective_deg", "alpha_075_deg",
+            "tip_elastic_twist_deg", "thrust_N", "power_W", "CT", "CP", "CT_sigma")
+    return {"ct_sigma_target": cond.ct_sigma, "rpm": cond.rpm,
+            "airspeed_kt": cond.airspeed / KT, "altitude_ft": cond.altitude / FT,
+            "converged": solution.converged, "newton_iterations": solution.iterations,
+            "residual_norm_scaled": solution.residual_norm,
+            "thrust_relative_error": abs(out["CT_sigma"] / cond.ct_sigma - 1.0),
+            **{k: out[k] for k in keys if k in out}}
 
 
 def baseline() -> dict:
+    """The baseline analysis (both conditions) and F_M against the number of inflow states."""
     problem = load_problem(PROBLEM)
+    t0 = time.perf_counter()
     res = solve_analysis(problem)
-    h, c = res.conditions["hover"].outputs, res.conditions["cruise"].outputs
-
-    def where(name):
-        cond = problem.condition(name)
-        return (f"{name}, C_T/sigma {cond.ct_sigma:.3g}, {cond.rpm:g} rpm, "
-                f"{cond.airspeed / KT:.0f} kt, {cond.altitude / FT:,.0f} ft")
-
-    rows = [
-        (f"figure of merit F_M ({where('hover')})", 0.7419, h["figure_of_merit"]),
-        (f"axial efficiency eta ({where('cruise')})", 0.8213, c["eta"]),
-        ("objective 0.5 F_M + 0.5 eta", 0.5 * (0.7419 + 0.8213), res.objective),
-        ("tip elastic twist, hover (deg)", 2.8, h["tip_elastic_twist_deg"]),
-        ("tip elastic twist, cruise (deg)", 2.2, c["tip_elastic_twist_deg"]),
-        ("collective at 0.75R, hover (deg)", None, h["collective_deg"]),
-        ("collective at 0.75R, cruise (deg)", None, c["collective_deg"]),
-        ("alpha at 0.75R, hover (deg)", None, h["alpha_075_deg"]),
-        ("alpha at 0.75R, cruise (deg)", None, c["alpha_075_deg"]),
-        ("thrust, hover (N)", None, h["thrust_N"]),
-        ("thrust, cruise (N)", None, c["thrust_N"]),
-        ("power, hover (kW)", None, h["power_W"] / 1e3),
-        ("power, cruise (kW)", None, c["power_W"] / 1e3),
-    ]
-    lines = ["| quantity | paper | rotornlp |", "|---|---|---|"]
-    for label, paper, ours in rows:
-        value = f"{ours:.1f}" if abs(ours) >= 100 else f"{ours:.4f}"
-        lines.append(f"| {label} | {'—' if paper is None else f'{paper:g}'} | {value} |")
-    return {"table": "\n".join(lines), "result": res}
+    seconds = time.perf_counter() - t0
+    convergence = []
+    for states in INFLOW_STATES:
+        r = solve_analysis(load_problem(PROBLEM, overrides=[f"inflow.radial_states={states}"]))
+        convergence.append({"radial_states": states, "converged": r.converged,
+                            "figure_of_merit": r.conditions["hover"].outputs["figure_of_merit"]})
+    return {"objective": res.objective, "converged": res.converged, "analysis_seconds": seconds,
+            "ply_deg": float(np.degrees(np.mean(res.design.ply_angle))),
+            "radial_states": problem.inflow.radial_states, "gauss_points": GAUSS_POINTS,
+            "solidity": problem.solidity, "cd0": problem.airfoil.cd0,
+            "thin_wall_ratio_max": problem.constraints.thin_wall_ratio_max,
+            "beta_14": np.asarray(res.blade["beta_14"], dtype=float).tolist(),
+            "conditions": {name: _condition_record(problem, c)
+                           for name, c in res.conditions.items()},
+            "inflow_convergence": convergence}
 
 
 def ply_sweep(angles) -> list[dict]:
@@ -79,28 +96,25 @@ def ply_sweep(angles) -> list[dict]:
     return out
 
 
-def ply_sweep_table(sweep: list[dict]) -> str:
-    """The ply sweep of ply_sweep.json as a markdown table (every angle of the sweep)."""
-    rows = [r for r in sweep if r["converged"]]
-    head = "| ply (deg) | " + " | ".join(f"{r['ply_deg']:g}" for r in rows) + " |"
-    lines = [head, "|---|" + "---|" * len(rows)]
-    for key, label, fmt in (("F_M", "F_M", "{:.4f}"), ("eta", "eta", "{:.4f}"),
-                            ("twist_hover", "tip elastic twist hover (deg)", "{:.2f}"),
-                            ("twist_cruise", "tip elastic twist cruise (deg)", "{:.2f}")):
-        lines.append(f"| {label} | " + " | ".join(fmt.format(r[key]) for r in rows) + " |")
-    failed = [f"{r['ply_deg']:g}" for r in sweep if not r["converged"]]
-    if failed:
-        lines.append(f"\nNot converged: {', '.join(failed)} deg.")
-    return "\n".join(lines)
+def plot_ply_sweep(sweep: list[dict], path: Path) -> None:
+    import matplotlib
 
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
-def write_block(path: Path, name: str, text: str) -> None:
-    """Replace the lines between ``<!-- begin NAME ... -->`` and ``<!-- end NAME -->`` of a
-    hand-written page by ``text`` (the page's prose stays; its tables come from JSON)."""
-    lines = path.read_text().splitlines()
-    begin = next(i for i, line in enumerate(lines) if line.startswith(f"<!-- begin {name}"))
-    end = next(i for i, line in enumerate(lines) if line == f"<!-- end {name} -->")
-    path.write_text("\n".join(lines[: begin + 1] + text.splitlines() + lines[end:]) + "\n")
+    ok = [r for r in sweep if r["converged"]]
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for axis, x, label in ((ax[0], "ply_deg", "ply angle (deg)"),
+                           (ax[1], "beta_14", "beta_14 = S14/sqrt(S11 S44)")):
+        axis.plot([r[x] for r in ok], [r["F_M"] for r in ok], "-o", label="F_M hover")
+        axis.plot([r[x] for r in ok], [r["eta"] for r in ok], "-s", label="eta cruise")
+        axis.set_xlabel(label)
+        axis.legend()
+        axis.grid(alpha=0.3)
+    fig.suptitle("Fixed built-in twist, no constraints (paper Fig. 7)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def sand_study(overrides) -> dict:
@@ -141,89 +155,179 @@ def improvement_percent(objective: float, baseline_objective: float) -> float:
     return 100.0 * (objective / baseline_objective - 1.0)
 
 
-def _bound(value: float) -> str:
-    """``value`` rounded UP to two significant digits (so that '<= bound' holds)."""
-    if value <= 0.0:
-        return "0"
-    step = 10.0 ** (math.floor(math.log10(value)) - 1)
-    return f"{math.ceil(value / step) * step:.2g}"
-
-
-def kkt_bounds(rows: dict) -> str:
-    """The largest scaled KKT residuals over the optima of sand_studies.json."""
-    worst = {key: max(r["kkt"][key] for r in rows.values())
-             for key in ("stationarity", "primal_infeasibility", "complementarity")}
-    statuses = sorted({r["status"] for r in rows.values()})
-    return (f"over the {len(rows)} optima of `sand_studies.json` (status "
-            f"{', '.join(statuses)}): scaled stationarity <= {_bound(worst['stationarity'])}, "
-            f"primal infeasibility <= {_bound(worst['primal_infeasibility'])}, "
-            f"complementarity <= {_bound(worst['complementarity'])}.")
-
-
-def tables_from_json() -> None:
-    """baseline.md's tables from baseline_table.md and ply_sweep.json, and the KKT bounds of
-    paper_comparison.md from sand_studies.json; nothing solved."""
-    page = HERE / "baseline.md"
-    write_block(page, "baseline_table", (HERE / "baseline_table.md").read_text().strip())
-    write_block(page, "ply_sweep_table",
-                ply_sweep_table(json.loads((HERE / "ply_sweep.json").read_text())))
-    write_block(HERE / "paper_comparison.md", "kkt_bounds",
-                kkt_bounds(json.loads((HERE / "sand_studies.json").read_text())))
-
-
-def main() -> int:
-    if sys.argv[1:] == ["--tables"]:
-        tables_from_json()
-        return 0
-    HERE.mkdir(exist_ok=True)
-    b = baseline()
-    (HERE / "baseline_table.md").write_text(b["table"] + "\n")
-    sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
-    (HERE / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
-    write_block(HERE / "baseline.md", "baseline_table", b["table"])
-    write_block(HERE / "baseline.md", "ply_sweep_table", ply_sweep_table(sweep))
-    ok = [r for r in sweep if r["converged"]]
-    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
-    ax[0].plot([r["ply_deg"] for r in ok], [r["F_M"] for r in ok], "-o", label="F_M hover")
-    ax[0].plot([r["ply_deg"] for r in ok], [r["eta"] for r in ok], "-s", label="eta cruise")
-    ax[0].set_xlabel("ply angle (deg)")
-    ax[0].legend()
-    ax[0].grid(alpha=0.3)
-    ax[1].plot([r["beta_14"] for r in ok], [r["F_M"] for r in ok], "-o", label="F_M hover")
-    ax[1].plot([r["beta_14"] for r in ok], [r["eta"] for r in ok], "-s", label="eta cruise")
-    ax[1].set_xlabel("beta_14 = S14/sqrt(S11 S44)")
-    ax[1].legend()
-    ax[1].grid(alpha=0.3)
-    fig.suptitle("Fixed built-in twist, no constraints (paper Fig. 7)")
-    fig.tight_layout()
-    fig.savefig(HERE / "ply_sweep.png", dpi=110)
-    studies = {
-        "ply_both": ["design.study=ply"],
-        "ply_hover": ["design.study=ply", "objective.weights.hover=1.0",
-                      "objective.weights.cruise=0.0"],
-        "ply_cruise": ["design.study=ply", "objective.weights.hover=0.0",
-                       "objective.weights.cruise=1.0"],
-        "ply_twist_S1": ["design.study=ply_twist"],
-        "all_73": ["design.study=all"],
-    }
-    rows = {name: sand_study(ov) for name, ov in studies.items()}
-    # S2: the baseline with the optimum ply angle of the combined ply-only study (paper: S2)
-    s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
-    rows["ply_twist_S2"] = sand_study(["design.study=ply_twist"] + s2)
-    rows["all_73_S2"] = sand_study(["design.study=all"] + s2)
-    metrics = {name: c.outputs["metric"] for name, c in b["result"].conditions.items()}
+def sand_studies(metrics: dict, quick: bool = False) -> dict:
+    """The SAND studies (quick: the ply-only one), each against the XV-15 baseline."""
+    names = ["ply_both"] if quick else list(STUDIES)
+    rows = {name: sand_study(STUDIES[name]) for name in names}
+    if not quick:  # S2: the baseline with the optimum ply angle of the combined ply study
+        s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
+        rows["ply_twist_S2"] = sand_study(["design.study=ply_twist"] + s2)
+        rows["all_73_S2"] = sand_study(["design.study=all"] + s2)
     for r in rows.values():
         r["xv15_baseline_objective"] = weighted_objective(r["weights"], metrics)
         r["improvement_vs_baseline_percent"] = improvement_percent(
             r["objective"], r["xv15_baseline_objective"])
-    (HERE / "sand_studies.json").write_text(json.dumps(rows, indent=2))
-    write_block(HERE / "paper_comparison.md", "kkt_bounds", kkt_bounds(rows))
-    print(b["table"])
+    return rows
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study)."""
+    out = Path(out)
+    b = baseline()
+    (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
+    sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
+    (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
+    plot_ply_sweep(sweep, out / "ply_sweep.png")
+    metrics = {name: c["metric"] for name, c in b["conditions"].items()}
+    rows = sand_studies(metrics, quick)
+    (out / "sand_studies.json").write_text(json.dumps(rows, indent=2))
     for name, r in rows.items():
         print(name, r["status"], f"{r['objective']:.5f}", f"ply {r['ply_deg']:.2f}",
               f"{r['seconds']:.1f}s", r.get("active"))
-    return 0
+
+
+# --- render ----------------------------------------------------------------------------------
+def _where(name: str, c: dict) -> str:
+    return (f"{name}, C_T/sigma {c['ct_sigma_target']:.3g}, {c['rpm']:g} rpm, "
+            f"{c['airspeed_kt']:.0f} kt, {c['altitude_ft']:,.0f} ft")
+
+
+def baseline_table(b: dict, paper: dict) -> str:
+    """The baseline beside the paper (Table 2 baseline row and its elastic twists)."""
+    h, c = b["conditions"]["hover"], b["conditions"]["cruise"]
+    pb = paper["baseline"]
+    rows = [
+        (f"figure of merit F_M ({_where('hover', h)})", pb["figure_of_merit"],
+         h["figure_of_merit"]),
+        (f"axial efficiency eta ({_where('cruise', c)})", pb["eta"], c["eta"]),
+        ("objective 0.5 F_M + 0.5 eta", 0.5 * (pb["figure_of_merit"] + pb["eta"]),
+         b["objective"]),
+        ("tip elastic twist, hover (deg)", pb["tip_elastic_twist_hover_deg"],
+         h["tip_elastic_twist_deg"]),
+        ("tip elastic twist, cruise (deg)", pb["tip_elastic_twist_cruise_deg"],
+         c["tip_elastic_twist_deg"]),
+    ] + [(f"{label}, {name} ({unit})", None, cond[key] * scale)
+         for label, key, unit, scale in (("collective at 0.75R", "collective_deg", "deg", 1.0),
+                                         ("alpha at 0.75R", "alpha_075_deg", "deg", 1.0),
+                                         ("thrust", "thrust_N", "N", 1.0),
+                                         ("power", "power_W", "kW", 1e-3))
+         for name, cond in (("hover", h), ("cruise", c))]
+    lines = ["| quantity | paper | rotornlp |", "|---|---|---|"]
+    for label, ref, ours in rows:
+        value = f"{ours:.1f}" if abs(ours) >= 100 else f"{ours:.4f}"
+        lines.append(f"| {label} | {'—' if ref is None else f'{ref:.4g}'} | {value} |")
+    return "\n".join(lines)
+
+
+def ply_sweep_table(sweep: list[dict]) -> str:
+    """The ply sweep of ply_sweep.json as a markdown table (every angle of the sweep)."""
+    rows = [r for r in sweep if r["converged"]]
+    head = "| ply (deg) | " + " | ".join(f"{r['ply_deg']:g}" for r in rows) + " |"
+    lines = [head, "|---|" + "---|" * len(rows)]
+    for key, label, fmt in (("F_M", "F_M", "{:.4f}"), ("eta", "eta", "{:.4f}"),
+                            ("twist_hover", "tip elastic twist hover (deg)", "{:.2f}"),
+                            ("twist_cruise", "tip elastic twist cruise (deg)", "{:.2f}")):
+        lines.append(f"| {label} | " + " | ".join(fmt.format(r[key]) for r in rows) + " |")
+    failed = [f"{r['ply_deg']:g}" for r in sweep if not r["converged"]]
+    if failed:
+        lines.append(f"\nNot converged: {', '.join(failed)} deg.")
+    return "\n".join(lines)
+
+
+def ideal_bound(b: dict) -> dict:
+    """Hover with uniform inflow and a uniform-chord blade: C_P,i = C_T^1.5 / sqrt(2),
+    C_P,0 = sigma c_d0 / 8, F_M <= C_P,i / (C_P,i + C_P,0); kappa = (C_P - C_P,0) / C_P,i."""
+    h = b["conditions"]["hover"]
+    ct = h["ct_sigma_target"] * b["solidity"]
+    induced = ct**1.5 / math.sqrt(2.0)
+    profile = b["solidity"] * b["cd0"] / 8.0
+    return {"CT": ct, "induced": induced, "profile": profile,
+            "fm_bound": induced / (induced + profile),
+            "kappa": (h["CP"] - profile) / induced}
+
+
+def _convergence_text(b: dict) -> str:
+    rows = b["inflow_convergence"]
+    values = " / ".join(f"{r['figure_of_merit']:.4f}" for r in rows)
+    states = " / ".join(str(r["radial_states"]) for r in rows)
+    return f"F_M {values} with {states} states"
+
+
+def _why_higher(b: dict, paper: dict) -> list[str]:
+    h = b["conditions"]["hover"]
+    bound = ideal_bound(b)
+    fm_paper = paper["baseline"]["figure_of_merit"]
+    extra = 100.0 * ((bound["induced"] / fm_paper) / (bound["induced"] + bound["profile"]) - 1)
+    beta = b["beta_14"]
+    beta_text = (f"beta_14 = {np.mean(beta):.3f} for every element" if np.ptp(beta) < 5e-4
+                 else f"beta_14 from {min(beta):.3f} to {max(beta):.3f} along the span")
+    return [
+        "## Why F_M and eta are higher than the paper's", "",
+        "The data file warns that a blade-element/momentum estimate with this aerodynamic "
+        "model gives a\nhigher F_M and eta than the paper reports; rotornlp does too, and the "
+        "numbers say why:", "",
+        f"* Ideal bound. With C_T = {bound['CT']:.5f}, the ideal induced power coefficient is\n"
+        f"  C_T^1.5/sqrt(2) = {bound['induced']:.2e} and the profile power of a uniform-chord "
+        f"blade with c_d0 = {b['cd0']:g}\n  is sigma c_d0/8 = {bound['profile']:.1e}, so even "
+        f"with uniform inflow F_M <= {bound['fm_bound']:.3f}. rotornlp's "
+        f"{h['figure_of_merit']:.4f} means\n  an induced-power factor of about "
+        f"{bound['kappa']:.2f}: the Peters–He inflow ({b['radial_states']} radial states) of "
+        f"this\n  highly twisted blade is close to uniform. The paper's {fm_paper} needs about "
+        f"{extra:.0f}% more power\n  than that bound — more than thin-airfoil theory with a "
+        f"constant c_d0 = {b['cd0']:g} can produce\n  unless the paper's model carried extra "
+        "losses (tip loss, a drag rise with angle of attack\n  or Mach number, fewer inflow "
+        "states, or a different profile-power integration) that the\n  paper does not state. "
+        "We do not add such terms: the paper's Table 1 values are data.",
+        "* The independent annular BEMT written in `tests/test_rotor.py` agrees with rotornlp "
+        "for a\n  rigid blade (hover thrust and power, to the tolerances asserted there), so "
+        "the high F_M is a\n  property of the model, not of the implementation.",
+        "* Elastic twist: the baseline box (the paper's is not published; ours is documented "
+        "as an\n  assumption in `problems/xv15.yaml`) is softer in torsion than the paper's, so "
+        f"the {b['ply_deg']:g} deg CUS\n  coupling twists the tip {h['tip_elastic_twist_deg']:.2f}"
+        f" deg nose-up in hover (paper {paper['baseline']['tip_elastic_twist_hover_deg']}). "
+        "The sign and the hover > cruise\n  ordering agree with the paper. "
+        f"{beta_text} at {b['ply_deg']:g} deg: a CUS box at a\n  given angle has nearly the "
+        "same beta_14 whatever its size, so matching the paper's twist\n  would mean a "
+        "stiffer-in-torsion baseline (thicker walls are limited by the "
+        f"{b['thin_wall_ratio_max']:g}\n  thin-wall ratio).", ""]
+
+
+def render(data: dict) -> str:
+    """baseline.md from baseline.json, ply_sweep.json, sand_studies.json, paper_values.json."""
+    b, sweep = data["baseline.json"], data["ply_sweep.json"]
+    studies, paper = data["sand_studies.json"], data["paper_values.json"]
+    conds = b["conditions"].values()
+    newton = sorted({c["newton_iterations"] for c in conds})
+    residual = max(c["residual_norm_scaled"] for c in conds)
+    thrust = max(c["thrust_relative_error"] for c in conds)
+    t2 = paper["table_2"]
+    lines = [
+        "# XV-15 baseline: rotornlp beside the paper", "",
+        "Regenerate: `python results/make_results.py` (writes `baseline.json`, this page from "
+        "it with\n`--render`; the plots of a single run come from\n"
+        "`python -m rotornlp.solve problems/xv15.yaml --analysis --out out/baseline`).", "",
+        f"Both conditions converge in {' / '.join(map(str, newton))} Newton iterations each "
+        f"(scaled residual {residual:.0e}, thrust\ntarget met to {thrust:.0e} relative), "
+        f"{b['analysis_seconds']:.1f} s for both in the run that wrote `baseline.json` "
+        "(timings:\n`python -m rotornlp.bench analysis`). Inflow: "
+        f"{b['radial_states']} Peters–He radial states with {b['gauss_points']} Gauss points\n"
+        f"per element (converged: {_convergence_text(b)}).", "",
+        baseline_table(b, paper), "",
+        *_why_higher(b, paper),
+        "## Ply-angle sweep (paper Fig. 7), fixed built-in twist, no constraints", "",
+        "`results/ply_sweep.png`, data in `results/ply_sweep.json`:", "",
+        ply_sweep_table(sweep), "",
+        "Like the paper, the cruise efficiency wants a more negative ply angle (nose-down "
+        "elastic\ntwist) than hover does, and both are very sensitive to it. Our optima lie "
+        f"closer to zero\n(hover {studies['ply_hover']['ply_deg']:+.1f} deg, cruise "
+        f"{studies['ply_cruise']['ply_deg']:+.1f} deg as SAND optima; paper "
+        f"{t2['hover']['ply_deg']:.1f} and {t2['cruise']['ply_deg']:.1f}) because the same "
+        "ply angle twists\nour softer box two to three times as much, and because our baseline "
+        "is nearly ideal in hover.", ""]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

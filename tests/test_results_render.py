@@ -41,6 +41,7 @@ SCRIPTS = sorted(RESULTS.glob("make_*.py"))
 # numbers that are structural, or are inputs of the model/method stated in prose rather than
 # results: {markdown file: {number: reason}}; every entry says why it is not from the JSON.
 ALLOWED: dict[str, dict[str, str]] = {
+    "baseline.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "couplings.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "fe_section.md": {
         "4": "the order of the classical 4x4 stiffness matrix",
@@ -55,13 +56,15 @@ ALLOWED: dict[str, dict[str, str]] = {
 # without a render step yet; each entry is on the lead's TODO list
 PENDING_TYPED = {"rotor_speed.md": "problem settings typed in the template"}
 PENDING_SCRIPTS = {"make_fe_optimization.py", "make_hover_sweep.py", "make_nested.py",
-                   "make_pareto.py", "make_results.py", "make_sweep_benchmark.py"}
+                   "make_pareto.py", "make_sweep_benchmark.py"}
 # the number after these words is a reference, not a value: Table 2, Fig. 7, eq. 25, issue 6
+# ... and a radial station (0.75R) names a place on the blade
 REFERENCE = re.compile(r"\b(?:issues?|Tables?|Figs?\.|eqs?\.|Eqs?\.|equation|Ref\.|runs?|"
-                       r"Appendix|App\.|Section)\s+\d+(?:\s*(?:-|–|and|,)\s*\d+)*")
+                       r"Appendix|App\.|Section)\s+\d+(?:\s*(?:-|–|and|,)\s*\d+)*"
+                       r"|\b\d\.\d+R\b")
 INLINE_CODE = re.compile(r"`[^`\n]*`")
-# a number: not part of a name (S11, xv15, beta_14, XV-15, [15]6), a sign kept apart
-NUMBER = re.compile(r"(?<![\w.\]])(?<![A-Za-z_][-−])[-+−]?\d[\d,]*(?:\.\d+)?(?:[eE][-+]?\d+)?")
+# a number: not part of a name (S11, xv15, beta_14, XV-15, [15]6) nor an exponent (C_T^1.5)
+NUMBER = re.compile(r"(?<![\w.\]^])(?<![A-Za-z_][-−])[-+−]?\d[\d,]*(?:\.\d+)?(?:[eE][-+]?\d+)?")
 YEAR = re.compile(r"(?:19|20)\d\d")
 
 
@@ -194,6 +197,6 @@ def test_number_tokenizer():
     """The tokenizer the check relies on."""
     text = ("F_M 0.8946 at C_T/sigma 0.13, 25,000 ft, -0.344, +2.36%, 9.8e-11, S11, xv15, "
             "Table 2, eq. 25, Figs. 3 and 4, issue 16, `--points 11`, 2017, 0.75R, −1.5, XV-15, "
-            "0.05-0.15")
-    assert numbers(text) == {"0.8946", "0.13", "25000", "0.344", "2.36", "9.8e-11", "0.75",
+            "0.05-0.15, C_T^1.5")
+    assert numbers(text) == {"0.8946", "0.13", "25000", "0.344", "2.36", "9.8e-11",
                              "1.5", "0.05", "0.15"}
