@@ -36,7 +36,7 @@ RESULTS = Path(__file__).resolve().parent.parent / "results"
 sys.path.insert(0, str(RESULTS))
 import _pipeline  # noqa: E402
 
-SCRIPTS = sorted(RESULTS.glob("make_*.py"))
+SCRIPTS = sorted(p for p in RESULTS.glob("make_*.py") if p.name != "make_all.py")
 
 # numbers that are structural, or are inputs of the model/method stated in prose rather than
 # results: {markdown file: {number: reason}}; every entry says why it is not from the JSON.
