@@ -2,7 +2,7 @@
 optima, re-measured and put beside the idle reference.
 
     python results/make_sweep_benchmark.py        # about a minute on an idle 2-core machine
-    python results/make_sweep_benchmark.py --md-only   # the .md again from the stored .json
+    python results/make_sweep_benchmark.py --render    # the .md again from the stored .json
 
 runs ``python -m rotornlp.bench sweep --json results/sweep_benchmark.json`` (the benchmark is
 rotornlp.sweep.bench_sweep: 8 ply-angle analyses of the XV-15 problem on a LocalCluster of 1
@@ -24,8 +24,6 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-JSON = HERE / "sweep_benchmark.json"
-MD = HERE / "sweep_benchmark.md"
 IDLE = HERE / "sweep_benchmark_idle.txt"
 
 #: rows of the comparison table: benchmark key -> label
@@ -56,30 +54,59 @@ def parse_printed(text: str) -> dict:
     return out
 
 
+def _number(text: str):
+    """A printed value as int or float when it is one, else the text."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def _text(value) -> str:
     return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
-def main(argv=None) -> int:
-    """``--md-only``: rewrite the .md from the stored sweep_benchmark.json (no new run)."""
-    argv = sys.argv[1:] if argv is None else argv
-    printed = ""
-    if "--md-only" not in argv:
-        run = subprocess.run([sys.executable, "-m", "rotornlp.bench", "sweep", "--json",
-                              str(JSON)], cwd=ROOT, capture_output=True, text=True)
-        if run.returncode != 0:
-            print(run.stdout + run.stderr, file=sys.stderr)
-            return run.returncode
-        printed = run.stdout
-    record = json.loads(JSON.read_text())
+INPUTS = ("sweep_benchmark.json",)
+OUTPUT = "sweep_benchmark.md"
+LOADED_PER_CPU = 0.5  # 1-min load per CPU above which a run's times are not the machine's
+
+
+def idle_reference() -> dict:
+    """The idle reference sweep_benchmark_idle.txt, parsed (its printed values and the
+    1-min load at its start)."""
+    text = IDLE.read_text()
+    match = re.search(r"at start\s+\d+ / ([0-9.]+)", text)
+    return {"source": IDLE.name,
+            "values": {k: _number(v) for k, v in parse_printed(text).items()},
+            "load_at_start": match.group(1) if match else "?"}
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """Run ``python -m rotornlp.bench sweep`` into out/sweep_benchmark.json and add the
+    parsed idle reference and the load threshold to it."""
+    path = Path(out) / "sweep_benchmark.json"
+    run = subprocess.run([sys.executable, "-m", "rotornlp.bench", "sweep", "--json",
+                          str(path)], cwd=ROOT, capture_output=True, text=True)
+    if run.returncode != 0:
+        raise RuntimeError(run.stdout + run.stderr)
+    print(run.stdout, end="")
+    record = json.loads(path.read_text())
+    record["idle_reference"] = idle_reference()
+    record["loaded_per_cpu"] = LOADED_PER_CPU
+    path.write_text(json.dumps(record, indent=1) + "\n")
+
+
+def render(record: dict) -> str:
+    """sweep_benchmark.md from sweep_benchmark.json (this run and the parsed idle one)."""
     now = record["benchmarks"]["sweep"]["results"]
-    idle_text = IDLE.read_text()
-    idle = parse_printed(idle_text)
+    idle = record["idle_reference"]["values"]
+    idle_load = record["idle_reference"]["load_at_start"]
     cpus = record["cpus"]
     start_load = record["load_average_start"][0]
-    loaded = start_load > 0.5 * cpus
-    match = re.search(r"at start\s+\d+ / ([0-9.]+)", idle_text)
-    idle_load = match.group(1) if match else "?"
+    limit = record["loaded_per_cpu"]
+    loaded = start_load > limit * cpus
     lines = [
         "# Sweep benchmark: 1 -> 2 Dask worker processes, multi-start optima",
         "",
@@ -105,12 +132,12 @@ def main(argv=None) -> int:
             "",
         ]
     else:
-        lines += ["The machine was idle enough (1-min load below 0.5 per CPU at the start) "
+        lines += [f"The machine was idle enough (1-min load below {limit:g} per CPU at the start) "
                   "for this run to stand beside the idle reference.", ""]
     lines += ["| quantity | idle reference (sweep_benchmark_idle.txt) | this run |",
               "|---|---|---|"]
     for key, label in ROWS.items():
-        lines.append(f"| {label} | {idle.get(key, '—')} | "
+        lines.append(f"| {label} | {_text(idle[key]) if key in idle else '—'} | "
                      f"{_text(now[key]) if key in now else '—'} |")
     lines += ["", "Reading. The 8 points are independent analyses, so the ideal speed-up on 2 "
               "cores is 2 (4 points per worker)."]
@@ -128,11 +155,10 @@ def main(argv=None) -> int:
     lines[-1] += (" The multi-start counts do not depend on the load (the same work on every "
                   "run); the times do.")
     lines.append("")
-    MD.write_text("\n".join(lines))
-    print(printed, end="")
-    print(f"written: {MD}")
-    return 0
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

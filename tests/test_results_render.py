@@ -43,6 +43,13 @@ SCRIPTS = sorted(p for p in RESULTS.glob("make_*.py") if p.name != "make_all.py"
 ALLOWED: dict[str, dict[str, str]] = {
     "baseline.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "couplings.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
+    "sweep_benchmark.md": {  # the set-up of rotornlp.sweep.bench_sweep (its docstring)
+        "8": "bench_sweep: 8 ply-angle analyses", "40": "bench_sweep: angles -40..30, -40..40",
+        "4": "8 points over 2 workers, the ideal", "0.5": "the weights K1 = K2 = 0.5",
+        "1e-6": "bench_sweep: optima equal to 1e-6 in the objective are one",
+        "1e-3": "bench_sweep: and to 1e-3 deg in the ply angle",
+        "5": "load average over 1/5/15 min (a label)", "15": "load average over 1/5/15 min",
+    },
     "fe_section.md": {
         "4": "the order of the classical 4x4 stiffness matrix",
         "6": "the order of the Timoshenko 6x6 matrix; the [-15]6 layup of the published case",
@@ -56,7 +63,7 @@ ALLOWED: dict[str, dict[str, str]] = {
 # without a render step yet; each entry is on the lead's TODO list
 PENDING_TYPED = {"rotor_speed.md": "problem settings typed in the template"}
 PENDING_SCRIPTS = {"make_fe_optimization.py", "make_hover_sweep.py", "make_nested.py",
-                   "make_pareto.py", "make_sweep_benchmark.py"}
+                   "make_pareto.py"}
 # the number after these words is a reference, not a value: Table 2, Fig. 7, eq. 25, issue 6
 # ... and a radial station (0.75R) names a place on the blade
 REFERENCE = re.compile(r"\b(?:issues?|Tables?|Figs?\.|eqs?\.|Eqs?\.|equation|Ref\.|runs?|"
