@@ -43,6 +43,8 @@ SCRIPTS = sorted(p for p in RESULTS.glob("make_*.py") if p.name != "make_all.py"
 ALLOWED: dict[str, dict[str, str]] = {
     "baseline.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "couplings.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
+    "nested_benchmark.md": {"1e-6": "a key of rotornlp.nested.summarize: time to reach the "
+                                    "SAND objective to 1e-6 relative"},
     "sweep_benchmark.md": {  # the set-up of rotornlp.sweep.bench_sweep (its docstring)
         "8": "bench_sweep: 8 ply-angle analyses", "40": "bench_sweep: angles -40..30, -40..40",
         "4": "8 points over 2 workers, the ideal", "0.5": "the weights K1 = K2 = 0.5",
@@ -62,8 +64,7 @@ ALLOWED: dict[str, dict[str, str]] = {
 # work in progress (issue 16): pages whose template still carries typed numbers, and scripts
 # without a render step yet; each entry is on the lead's TODO list
 PENDING_TYPED = {"rotor_speed.md": "problem settings typed in the template"}
-PENDING_SCRIPTS = {"make_fe_optimization.py", "make_hover_sweep.py", "make_nested.py",
-                   "make_pareto.py"}
+PENDING_SCRIPTS = {"make_fe_optimization.py", "make_hover_sweep.py", "make_pareto.py"}
 # the number after these words is a reference, not a value: Table 2, Fig. 7, eq. 25, issue 6
 # ... and a radial station (0.75R) names a place on the blade
 REFERENCE = re.compile(r"\b(?:issues?|Tables?|Figs?\.|eqs?\.|Eqs?\.|equation|Ref\.|runs?|"
