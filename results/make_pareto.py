@@ -76,13 +76,14 @@ def non_dominated(points: list[tuple[float, float]]) -> list[bool]:
     return flags
 
 
-def write(results: dict, baseline: dict) -> None:
+def write(results: dict, baseline: dict, out: Path = HERE) -> None:
     rows_out = []
     for study, res in results.items():
         for r in res.rows:
             rows_out.append({"study": study, **r, **diagnostics(r)})
-    (HERE / "pareto.json").write_text(json.dumps({
-        "baseline": baseline,
+    (out / "pareto.json").write_text(json.dumps({
+        "baseline": baseline, "twist_bounds_deg": twist_bounds_deg(),
+        "baseline_twist_step_deg": baseline_twist_step_deg(),
         "studies": {s: {"settings": res.settings, "timing": res.timing}
                     for s, res in results.items()},
         "rows": rows_out}, indent=2, default=float))
@@ -92,16 +93,15 @@ def write(results: dict, baseline: dict) -> None:
                "hover.alpha_075_deg", "cruise.alpha_075_deg", "active_constraints",
                "iterations", "kkt_stationarity", "kkt_infeasibility", "kkt_complementarity",
                "max_neighbour_twist_step_deg", "twist_deg", "message", "seconds", "rebuilt"]
-    with (HERE / "pareto.csv").open("w", newline="") as handle:
+    with (out / "pareto.csv").open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
         writer.writeheader()
         for r in rows_out:
             writer.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in columns})
-    plot(results, baseline)
-    report(results, baseline)
+    plot(results, baseline, out / "pareto.png")
 
 
-def plot(results: dict, baseline: dict) -> None:
+def plot(results: dict, baseline: dict, path: Path = HERE / "pareto.png") -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -138,26 +138,30 @@ def plot(results: dict, baseline: dict) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(HERE / "pareto.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def report(results: dict, baseline: dict) -> None:
+def render(data: dict) -> str:
+    """pareto.md from pareto.json and sand_studies.json (nothing solved)."""
+    stored, table = data["pareto.json"], data["sand_studies.json"]
+    baseline = stored["baseline"]
     lines = ["# Pareto front: hover figure of merit against cruise axial efficiency", "",
              "Regenerate: `python results/make_pareto.py` (`pareto.json`, `pareto.csv`, "
              "`pareto.png`). Objective K1 F_M + (1 - K1) eta, every constraint of "
              "`problems/xv15.yaml`; each point one SAND Ipopt solve from the converged "
              "baseline analysis (rotornlp.sweep on a 2-process Dask LocalCluster). "
              f"Baseline: F_M {baseline['figure_of_merit']:.4f}, eta {baseline['eta']:.4f}.", ""]
-    for study, res in results.items():
-        rows = res.rows
+    for study in STUDIES:
+        rows = [r for r in stored["rows"] if r["study"] == study]
+        timing, settings = stored["studies"][study]["timing"], stored["studies"][study]["settings"]
         ok = [r for r in rows if r.get("status") == "optimal"]
         flags = non_dominated([(r["hover.figure_of_merit"], r["cruise.eta"]) for r in ok])
         dominated = {id(r) for r, f in zip(ok, flags, strict=True) if not f}
         lines += [f"## {STUDIES[study]} (`design.study={study}`)", "",
                   f"{len(ok)} of {len(rows)} points optimal; "
-                  f"{res.timing['points_s']:.0f} s for the points on "
-                  f"{res.settings['workers']} workers. KKT (scaled) over the optimal points: "
+                  f"{timing['points_s']:.0f} s for the points on "
+                  f"{settings['workers']} workers. KKT (scaled) over the optimal points: "
                   + (f"stationarity <= {max(r['kkt_stationarity'] for r in ok):.1e}, "
                      f"infeasibility <= {max(r['kkt_infeasibility'] for r in ok):.1e}, "
                      f"complementarity <= {max(r['kkt_complementarity'] for r in ok):.1e}."
@@ -170,7 +174,7 @@ def report(results: dict, baseline: dict) -> None:
                 lines.append(f"| {r['objective.weights.hover']:g} | {r.get('status')} | — | — "
                              f"| — | — | — | — | {r.get('message', '')} | |")
                 continue
-            d = diagnostics(r)
+            d = r
             twist = (f"{d['twist_root_tip_deg'][0]:+.1f} -> {d['twist_root_tip_deg'][1]:+.1f}"
                      if study == "ply_twist" else "baseline")
             step = f"{d['max_neighbour_twist_step_deg']:.1f}" if study == "ply_twist" else "—"
@@ -182,11 +186,11 @@ def report(results: dict, baseline: dict) -> None:
                 f"{r.get('active_constraints') or '—'} | "
                 f"{'yes' if id(r) in dominated else ''} |")
         lines.append("")
-        lines += reading(study, ok)
-    (HERE / "pareto.md").write_text("\n".join(lines))
+        lines += reading(study, ok, table, stored["baseline_twist_step_deg"])
+    return "\n".join(lines + discussion(stored))
 
 
-def reading(study: str, ok: list) -> list[str]:
+def reading(study: str, ok: list, table: dict, step: float) -> list[str]:
     """Computed statements about one front (they follow the data when it is regenerated)."""
     out = ["Computed facts:", ""]
     if not ok:
@@ -196,9 +200,7 @@ def reading(study: str, ok: list) -> list[str]:
     ply = [r["ply_angle_deg"] for r in ok]
     out.append(f"- F_M spans {min(f):.4f}..{max(f):.4f}, eta {min(e):.4f}..{max(e):.4f}, the "
                f"ply angle {min(ply):+.2f}..{max(ply):+.2f} deg.")
-    stored = HERE / "sand_studies.json"
-    if stored.exists():
-        table = json.loads(stored.read_text())
+    if table:
         ends = ({0.0: table.get("ply_cruise"), 0.5: table.get("ply_both"),
                  1.0: table.get("ply_hover")} if study == "ply"
                 else {0.5: table.get("ply_twist_S1")})
@@ -210,10 +212,9 @@ def reading(study: str, ok: list) -> list[str]:
                            f"{ref['objective']:.8f} in `sand_studies.json` (built separately "
                            "by `make_results.py`).")
     if study != "ply":
-        step = baseline_twist_step_deg()
-        jagged = [r for r in ok if diagnostics(r)["max_neighbour_twist_step_deg"] > 2 * step]
-        at_bound = [r for r in ok if diagnostics(r)["twist_elements_at_bounds"]]
-        not_monotone = [r for r in ok if not diagnostics(r)["twist_monotone"]]
+        jagged = [r for r in ok if r["max_neighbour_twist_step_deg"] > 2 * step]
+        at_bound = [r for r in ok if r["twist_elements_at_bounds"]]
+        not_monotone = [r for r in ok if not r["twist_monotone"]]
         out.append(f"- The baseline twist changes by at most {step:.1f} deg from one element "
                    "to the next. Optima with a step over twice that: K1 = "
                    + (", ".join(f"{r['objective.weights.hover']:g}" for r in jagged) or "none")
@@ -224,54 +225,67 @@ def reading(study: str, ok: list) -> list[str]:
         out.append("- Optima with elements held at a twist bound: "
                    + ("; ".join(f"K1 = {r['objective.weights.hover']:g}: element(s) "
                                 + ", ".join(str(i) for i in
-                                            diagnostics(r)["twist_elements_at_bounds"])
+                                            r["twist_elements_at_bounds"])
                                 for r in at_bound) or "none") + ".")
     out.append("")
     return out
 
 
-DISCUSSION = """## Reading
+def discussion(stored: dict) -> list[str]:
+    """The reading of the two fronts (its numbers from pareto.json)."""
+    ply = [r for r in stored["rows"] if r["study"] == "ply" and r.get("status") == "optimal"]
+    spread_fm = max(r["hover.figure_of_merit"] for r in ply) - min(
+        r["hover.figure_of_merit"] for r in ply)
+    spread_eta = max(r["cruise.eta"] for r in ply) - min(r["cruise.eta"] for r in ply)
+    upper = stored["twist_bounds_deg"][1]
+    return ["## Reading", "",
+            "The paper reports only the equal-weight point; the front shows how the trade "
+            "moves with K1.", "",
+            "Ply angle only: a smooth, short front. The ply angle moves monotonically from the "
+            "cruise optimum (a negative ply angle, nose-down elastic twist) to the hover "
+            "optimum (slightly positive), and its ends and middle are the Table 2 rows of "
+            "`paper_comparison.md`, found again here by independent builds on other processes "
+            "(computed facts above). Tailoring the ply angle alone moves F_M by "
+            f"{spread_fm:.4f} and eta by {spread_eta:.4f} along the whole front.", "",
+            "Ply angle + built-in twist: for intermediate weights the optima continue the S1 "
+            "optimum of `paper_comparison.md` (a large positive ply angle with a strong "
+            f"nose-up elastic twist, the root element held at the {upper:g} deg twist bound, "
+            "built-in twist decreasing smoothly outboard). Toward the hover end of the front "
+            "(K1 near 1) the built-in twist stops decreasing outboard and neighbouring "
+            "elements differ by several times the baseline's largest step (computed facts "
+            "above): the saw-tooth that `paper_comparison.md` describes for a coarse inflow "
+            "reappears when only the hover figure of merit counts. Those points are KKT points "
+            "of the model as posed but not credible blades (the inflow does not penalize "
+            "element-scale loading enough there, and the twist side constraint at the root is "
+            "active throughout), which is why the ply-angle-only front is given beside it as "
+            "the trustworthy one. A twist-smoothness constraint or a smooth twist "
+            "parametrization would be the remedy; neither is in the problem file.", "",
+            "Every point starts from the baseline, so a front of a non-convex problem may mix "
+            "local optima: the dominated column marks any point beaten on both metrics by "
+            "another.", ""]
 
-The paper reports only the equal-weight point; the front shows how the trade moves with K1.
 
-Ply angle only: a smooth, short front. All optima are interior (no active constraint); the ply
-angle moves monotonically from the cruise optimum (a negative ply angle, nose-down elastic
-twist) to the hover optimum (slightly positive), and its ends and middle are the Table 2 rows
-of `paper_comparison.md`, found again here by independent builds on other processes (computed
-facts above). Tailoring the ply angle alone buys at most about 0.01 in F_M or in eta here.
-
-Ply angle + built-in twist: for intermediate weights the optima continue the S1 optimum of
-`paper_comparison.md` (a large positive ply angle with a strong nose-up elastic twist, the
-root element held at the 45 deg twist bound, built-in twist decreasing smoothly outboard). At
-the hover end of the front (K1 near 1) the built-in twist stops decreasing outboard and
-neighbouring elements differ by several times the baseline's largest step: the saw-tooth that
-`paper_comparison.md` describes for a coarse inflow reappears when only the hover figure of
-merit counts. Those points are KKT points of the model as posed but not credible blades (the
-16-state inflow does not penalize element-scale loading enough there, and the twist side
-constraint at the root is active throughout), which is why the ply-angle-only front is given
-beside it as the trustworthy one. A twist-smoothness constraint or a smooth twist
-parametrization would be the remedy; neither is in the problem file.
-
-Every point starts from the baseline, so a front of a non-convex problem may mix local optima
-(the K1 = 0 point of the twist study sits on another branch than K1 = 0.1): the dominated
-column marks any point beaten on both metrics by another.
-"""
+INPUTS = ("pareto.json", "sand_studies.json")
+OUTPUT = "pareto.md"
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """Both fronts into out/pareto.json, pareto.csv, pareto.png; ``--replot`` rewrites the csv
+    and the figure from the stored pareto.json."""
+    parser = argparse.ArgumentParser(prog="make_pareto.py")
     parser.add_argument("--points", type=int, default=11)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--replot", action="store_true",
-                        help="rewrite pareto.csv/.png/.md from pareto.json, solve nothing")
-    args = parser.parse_args(argv)
+                        help="rewrite pareto.csv/.png from pareto.json, solve nothing")
+    args = parser.parse_args(list(argv))
     from rotornlp.api import load
 
+    out = Path(out)
     weights = [round(float(k), 12) for k in np.linspace(0.0, 1.0, args.points)]
     if args.replot:
         from rotornlp.sweep import SweepResult
 
-        stored = json.loads((HERE / "pareto.json").read_text())
+        stored = json.loads((out / "pareto.json").read_text())
         baseline = stored["baseline"]
         results = {s: SweepResult([{k: v for k, v in r.items() if k != "study"}
                                    for r in stored["rows"] if r["study"] == s],
@@ -282,12 +296,12 @@ def main(argv=None) -> int:
         baseline = {"figure_of_merit": base.conditions["hover"]["figure_of_merit"],
                     "eta": base.conditions["cruise"]["eta"]}
         results = {study: front(study, weights, args.workers) for study in STUDIES}
-    write(results, baseline)
-    (HERE / "pareto.md").write_text((HERE / "pareto.md").read_text() + DISCUSSION)
+    write(results, baseline, out)
     for study, res in results.items():
         print(study, f"{len(res.failed)} not optimal", f"{res.timing['points_s']:.1f} s")
-    return 0
 
 
 if __name__ == "__main__":  # Dask starts its worker processes by spawning: keep this guard
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
