@@ -45,7 +45,7 @@ FOOT = 0.3048  # m
 RADIUS = 3.81  # m, paper Table 1 (the XV-15's 12.5 ft)
 TEST_SOLIDITY = 0.089  # NASA TM X-62407 (shared/data/xv15.md), for the test's C_T/sigma
 MODEL_SOLIDITY = 3 * 0.356 / (math.pi * RADIUS)  # Q c / (pi R), paper Table 1 (0.0892)
-PAPER_BASELINE = {"ct_sigma": 0.13, "figure_of_merit": 0.7419}  # paper, 565 rpm
+PAPER_CT_SIGMA = 0.13  # the paper's hover condition (its F_M: paper_values.json)
 PAPER_RPM = 565.0
 SWEEP = tuple(round(v, 2) for v in np.arange(0.04, 0.1601, 0.01))
 COMPARED_RUNS = (("OARF", "14"), ("OARF", "15"), ("WADC", "3"))
@@ -201,7 +201,8 @@ def _plot(path, sweeps, test_rows, cd0, oarf_rpm):
                      color=color, mfc="none", label=label)
         axes[1].plot([r["CT_sigma"] for r in rows], [r["CP"] / TEST_SOLIDITY for r in rows],
                      marker, color=color, mfc="none", label=label)
-    axes[0].plot([PAPER_BASELINE["ct_sigma"]], [PAPER_BASELINE["figure_of_merit"]], "*",
+    paper_fm = json.loads((HERE / "paper_values.json").read_text())["baseline"]["figure_of_merit"]
+    axes[0].plot([PAPER_CT_SIGMA], [paper_fm], "*",
                  color="k", ms=13, label="paper baseline (composite blade), 0.7419")
     axes[0].set_ylabel("figure of merit F_M")
     axes[0].set_ylim(0.3, 1.0)
@@ -243,7 +244,12 @@ def _sweep_value(sweeps, key, ct_sigma, field="figure_of_merit"):
     return row[field]
 
 
-def _markdown(sweeps, points, test_rows, cd0, oarf_rpm) -> str:
+def render(data: dict) -> str:
+    """hover_sweep.md from hover_sweep.json and paper_values.json (nothing solved)."""
+    paper = data["paper_values.json"]
+    data = data["hover_sweep.json"]
+    sweeps, points, cd0, oarf_rpm = (data["sweeps"], data["test_points"], data["cd0"],
+                                     data["oarf_rpm"])
     cp0 = profile_power_coefficient(cd0)
     by = {k: {r["ct_sigma_target"]: r for r in v} for k, v in sweeps.items()}
     lines = [
@@ -270,7 +276,7 @@ def _markdown(sweeps, points, test_rows, cd0, oarf_rpm) -> str:
         f"tip twist ply 0 (deg) | alpha 0.75R 565 rpm (deg) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for c in SWEEP:
+    for c in sorted(by["rotornlp_565rpm"]):
         a = by["rotornlp_565rpm"].get(c, {})
         b = by["rotornlp_oarf_rpm"].get(c, {})
         p = by["rotornlp_ply0_oarf_rpm"].get(c, {})
@@ -303,7 +309,7 @@ def _markdown(sweeps, points, test_rows, cd0, oarf_rpm) -> str:
             f"{_fmt(e.get('FM_difference'), 3)} | {_fmt(e.get('FM_model_ply0'))} | "
             f"{_fmt(e.get('CP_ratio'), 3)} | {_fmt(e.get('kappa_model'), 3)} | "
             f"{e['kappa_test_at_cd0']:.3f} | {_fmt(e.get('cd0_equivalent'), 4)} |")
-    lines += ["", _discussion(sweeps, points, test_rows, cd0, oarf_rpm)]
+    lines += ["", _discussion(data, paper["baseline"])]
     return "\n".join(lines) + "\n"
 
 
@@ -321,10 +327,14 @@ def _test_scatter(test_rows):
     x15 = [r["CT_sigma"] for r in run15]
     wadc = [r["FM"] - float(np.interp(r["CT_sigma"], x15, [q["FM"] for q in run15]))
             for r in run("WADC", "3") if x15[0] <= r["CT_sigma"] <= x15[-1]]
-    return (min(between), max(between)), (min(wadc), max(wadc))
+    shared = [c for c in run14 if c >= 4 and c in {r["collective_075_deg"] for r in run15}]
+    return (min(between), max(between)), (min(wadc), max(wadc)), (min(shared), max(shared))
 
 
-def _discussion(sweeps, points, test_rows, cd0, oarf_rpm) -> str:
+def _discussion(data: dict, paper_baseline: dict) -> str:
+    sweeps, points, test_rows, cd0, oarf_rpm = (data["sweeps"], data["test_points"],
+                                                data["test_data"], data["cd0"], data["oarf_rpm"])
+    model = data["model"]
     cp0 = profile_power_coefficient(cd0)
     oarf_low = _band_range(points, "low", "FM_difference", "OARF")
     wadc_low = _band_range(points, "low", "FM_difference", "WADC")
@@ -339,39 +349,45 @@ def _discussion(sweeps, points, test_rows, cd0, oarf_rpm) -> str:
     high = _band_range(points, "high", "FM_difference")
     cd0_high = _band_range(points, "high", "cd0_equivalent")
     fm_high = _band_range(points, "high", "FM_model")
-    lo_c, hi_c = SWEEP[0], SWEEP[-1]
+    grid = [r["ct_sigma_target"] for r in sweeps["rotornlp_565rpm"]]
+    lo_c, hi_c = min(grid), max(grid)
     base, ply0 = "rotornlp_oarf_rpm", "rotornlp_ply0_oarf_rpm"
     rpm_gap = max(abs(a["figure_of_merit"] - b["figure_of_merit"]) for a, b in
                   zip(sweeps["rotornlp_565rpm"], sweeps[base], strict=True))
-    design_ply_gap = abs(_sweep_value(sweeps, base, 0.13) - _sweep_value(sweeps, ply0, 0.13))
+    design_ply_gap = abs(_sweep_value(sweeps, base, data["paper_ct_sigma"])
+                         - _sweep_value(sweeps, ply0, data["paper_ct_sigma"]))
     twist = (_sweep_value(sweeps, base, hi_c, "tip_elastic_twist_deg"),
              _sweep_value(sweeps, base, lo_c, "tip_elastic_twist_deg"))
     twist0 = (_sweep_value(sweeps, ply0, hi_c, "tip_elastic_twist_deg"),
               _sweep_value(sweeps, ply0, lo_c, "tip_elastic_twist_deg"))
-    paper_ct = PAPER_BASELINE["ct_sigma"] * MODEL_SOLIDITY
-    paper_cp = paper_ct**1.5 / math.sqrt(2.0) / PAPER_BASELINE["figure_of_merit"]
+    paper_fm = paper_baseline["figure_of_merit"]
+    paper_ct = data["paper_ct_sigma"] * MODEL_SOLIDITY
+    paper_cp = paper_ct**1.5 / math.sqrt(2.0) / paper_fm
     paper_kappa = _kappa(paper_ct, paper_cp, cp0)
-    model_013 = _sweep_value(sweeps, "rotornlp_565rpm", 0.13)
+    model_013 = _sweep_value(sweeps, "rotornlp_565rpm", data["paper_ct_sigma"])
     momentum_gap = max(momentum_figure_of_merit(r["CT"], cp0) - r["figure_of_merit"]
                        for r in sweeps[base])
     kappa_low = 1.0 / _sweep_value(sweeps, "rotornlp_cd0_zero_oarf_rpm", lo_c)
     alpha_high = _sweep_value(sweeps, base, hi_c, "alpha_075_deg")
-    oarf_runs, wadc_oarf = _test_scatter(test_rows)
+    oarf_runs, wadc_oarf, collectives = _test_scatter(test_rows)
     peaks = [max((r for r in test_rows if (r["facility"], r["run"]) == key),
                  key=lambda r: r["FM"])["CT_sigma"] for key in COMPARED_RUNS]
+    ply, slope, states = model["ply_deg"], model["lift_slope"], model["radial_states"]
+    bands, ct_paper, mach = data["bands"], data["paper_ct_sigma"], data["oarf_tip_mach"]
     return f"""## Why rotornlp and the test differ
 
 The test rotor is the XV-15's original **metal** rotor; rotornlp analyses the paper's
-**composite** baseline (the same chord law and built-in twist, a CUS box at 5 deg ply angle)
-with the paper's aerodynamic model: thin-airfoil lift (slope 5.2/rad, Prandtl-Glauert), one
-constant c_d0 = {cd0}, 6-state axisymmetric Peters-He inflow. Nothing was tuned to the test
-data or to the paper's numbers. Bands below: low C_T/sigma <= 0.065, design 0.075-0.136,
-high >= 0.14.
+**composite** baseline (the same chord law and built-in twist, a CUS box at {ply:g} deg ply
+angle) with the paper's aerodynamic model: thin-airfoil lift (slope {slope:g}/rad,
+Prandtl-Glauert), one constant c_d0 = {cd0}, {states}-state axisymmetric Peters-He
+inflow. Nothing was tuned to the test data or to the paper's numbers. Bands below: low
+C_T/sigma <= {bands['low'][1]}, design {bands['design'][0]}-{bands['design'][1]},
+high >= {bands['high'][0]}.
 
 * **rotornlp is an almost ideal rotor.** Its induced-power factor is kappa =
   {_span(kappa_model, 3)} in the design band ({kappa_low:.3f} at C_T/sigma {lo_c}, where the
-  -33 deg built-in twist is far from ideal), and its profile power is the blade-element value
-  of the constant c_d0 within the 2% tolerance of tests/test_hover_sweep.py, so it stays
+  built-in twist is far from ideal), and its profile power is the blade-element value of the
+  constant c_d0 within the tolerance of tests/test_hover_sweep.py, so it stays
   within {momentum_gap:.3f} of the momentum-theory bound (kappa = 1, grey dashed) over the
   whole sweep. It has **no tip loss and no
   wake contraction** (the Peters-He model is a linear actuator-disk inflow: the concentration
@@ -390,49 +406,75 @@ high >= 0.14.
   {_span(kappa_wadc)} (WADC) with c_d0 = {cd0}, or, with rotornlp's induced power, an
   equivalent c_d0 = {_span(cd0_design, 4)} (OARF): the tip-loss/contraction and
   lift-dependent-drag terms the model does not have. The XV-15 sections are also thick
-  inboard (NACA 64-935 to 64-118, t/c 0.35-0.18 inside 0.5R), where c_d0 = 0.008 is low.
-  Elasticity does not explain this gap: at C_T/sigma 0.13 the ply-0 and 5-deg blades differ
-  by {design_ply_gap:.4f} in F_M.
+  inboard (/work/shared/data/xv15_airfoils.md), where c_d0 = {cd0} is low. Elasticity does
+  not explain this gap: at C_T/sigma {ct_paper} the ply-0 and {ply:g}-deg blades
+  differ by {design_ply_gap:.4f} in F_M.
 * **High thrust: the measured F_M peaks at C_T/sigma {min(peaks):.2f} to {max(peaks):.2f}
   (OARF 14, 15, WADC 3) and falls; rotornlp keeps rising** ({_span(fm_high, 3)}), so the
   gap grows to {_span(high)} and the equivalent c_d0 to {_span(cd0_high, 3)}. That is blade
   stall and drag divergence (alpha at 0.75R reaches {alpha_high:.1f} deg at C_T/sigma {hi_c},
-  tip Mach 0.69), which a linear lift slope with a constant c_d0 cannot produce: its F_M
-  tends to 1/kappa as C_T grows.
-* **Tip speed** (565 vs {oarf_rpm:.0f} rpm) moves rotornlp's F_M by at most {rpm_gap:.4f}:
-  the model's only Mach effect is the Prandtl-Glauert lift slope.
-* **The test scatter is not small.** At equal collective (4-11 deg) OARF run 15 is
-  {_span(oarf_runs, 3)} above run 14, and WADC run 3 lies {_span(wadc_oarf, 3)} from OARF
-  run 15 (run 15 interpolated in C_T/sigma) with more scatter: two facilities 12 years apart,
+  tip Mach {mach:.2f}), which a linear lift slope with a constant c_d0 cannot produce:
+  its F_M tends to 1/kappa as C_T grows.
+* **Tip speed** ({data['paper_rpm']:g} vs {oarf_rpm:.0f} rpm) moves rotornlp's F_M by at most
+  {rpm_gap:.4f}: the model's only Mach effect is the Prandtl-Glauert lift slope.
+* **The test scatter is not small.** At equal collective
+  ({collectives[0]:g}-{collectives[1]:g} deg) OARF run 15 is {_span(oarf_runs, 3)} above
+  run 14, and WADC run 3 lies {_span(wadc_oarf, 3)} from OARF run 15 (run 15 interpolated
+  in C_T/sigma) with more scatter: two facilities years apart,
   different rigs and corrections. Differences of a few hundredths are within that scatter;
   the design-band gap to OARF is not.
-* **The paper's baseline F_M = {PAPER_BASELINE['figure_of_merit']} at C_T/sigma
-  {PAPER_BASELINE['ct_sigma']}** is below rotornlp ({model_013:.4f}) and inside the OARF band
+* **The paper's baseline F_M = {paper_fm} at C_T/sigma
+  {data['paper_ct_sigma']}** is below rotornlp ({model_013:.4f}) and inside the OARF band
   near that thrust. With the paper's stated model it needs kappa = {paper_kappa:.2f}
   (c_d0 = {cd0}), which thin-airfoil theory with Peters-He inflow does not give, so the paper
   must have carried losses it does not state (results/baseline.md); its blade is also not the
   tested blade, so the proximity validates neither.
 
 In short, rotornlp reproduces what the paper's aerodynamic model predicts (momentum limits
-included); against the metal-blade test it is optimistic by ~0.1 in F_M at the design thrust
-and misses the high-thrust fall-off, because the model has no tip loss or wake contraction, no
-lift-dependent drag and no stall. Closing that needs airfoil tables (c_l, c_d against alpha and
-Mach) and a tip-loss or contracted-wake inflow, not a retuned c_d0.
+included); against the metal-blade test it is optimistic by {_span(oarf_design)} in F_M at
+the design thrust and misses the high-thrust fall-off, because the model has no tip loss or
+wake contraction, no lift-dependent drag and no stall. Closing that needs airfoil tables
+(c_l, c_d against alpha and Mach) and a tip-loss or contracted-wake inflow, not a retuned c_d0.
 """
 
 
-def main() -> int:
+INPUTS = ("hover_sweep.json", "paper_values.json")
+OUTPUT = "hover_sweep.md"
+QUICK = True  # compute(quick=True): the 565 rpm and OARF-rpm sweeps at 3 C_T/sigma, no test points
+QUICK_SWEEP = (0.06, 0.10, 0.13)
+
+
+def oarf_tip_mach(tip_speed_ft_s: float) -> float:
+    """Tip Mach number of the OARF tests (sea-level standard atmosphere)."""
+    from rotornlp.aero.atmosphere import standard_atmosphere
+
+    return tip_speed_ft_s * FOOT / float(standard_atmosphere(0.0).speed_of_sound)
+
+
+def model_settings(problem) -> dict:
+    """The model facts the page states (problems/xv15.yaml)."""
+    return {"radial_states": problem.inflow.radial_states,
+            "lift_slope": problem.airfoil.lift_slope,
+            "ply_deg": float(read_document(PROBLEM)["section"]["layup"]["ply_angle_deg"])}
+
+
+def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
+    """The sweeps and the test-point comparison into out/hover_sweep.json and the figure."""
+    out = Path(out)
     test_rows = read_test_data()
-    cd0 = float(load_problem(PROBLEM).airfoil.cd0)
+    problem = load_problem(PROBLEM)
+    cd0 = float(problem.airfoil.cd0)
     oarf = [r for r in test_rows if r["facility"] == "OARF" and r["CT"] > 0]
-    oarf_rpm = rpm_of_tip_speed(float(np.mean([r["tip_speed_ft_s"] for r in oarf])))
-    sweeps = {
-        "rotornlp_565rpm": sweep(SWEEP, PAPER_RPM),
-        "rotornlp_oarf_rpm": sweep(SWEEP, oarf_rpm),
-        "rotornlp_ply0_oarf_rpm": sweep(SWEEP, oarf_rpm, ["section.layup.ply_angle_deg=0.0"]),
-        "rotornlp_cd0_zero_oarf_rpm": sweep(SWEEP, oarf_rpm, ["airfoil.cd0=0.0"]),
-    }
-    points = compare_test_points(test_rows, cd0)
+    oarf_tip_speed = float(np.mean([r["tip_speed_ft_s"] for r in oarf]))
+    oarf_rpm = rpm_of_tip_speed(oarf_tip_speed)
+    grid = QUICK_SWEEP if quick else SWEEP
+    sweeps = {"rotornlp_565rpm": sweep(grid, PAPER_RPM),
+              "rotornlp_oarf_rpm": sweep(grid, oarf_rpm)}
+    if not quick:
+        sweeps["rotornlp_ply0_oarf_rpm"] = sweep(grid, oarf_rpm,
+                                                 ["section.layup.ply_angle_deg=0.0"])
+        sweeps["rotornlp_cd0_zero_oarf_rpm"] = sweep(grid, oarf_rpm, ["airfoil.cd0=0.0"])
+    points = [] if quick else compare_test_points(test_rows, cd0)
     failed = [(k, r["ct_sigma_target"]) for k, v in sweeps.items() for r in v
               if not r["converged"]] + [(p["facility"] + p["run"], p["CT_sigma"])
                                         for p in points for m in (p["model"], p["model_ply0"])
@@ -441,20 +483,20 @@ def main() -> int:
         "description": "rotornlp hover analysis of the XV-15 baseline over C_T/sigma; test "
                        "data from results/data/xv15_hover_test.csv (see its header)",
         "cd0": cd0, "test_solidity": TEST_SOLIDITY, "oarf_rpm": oarf_rpm,
+        "oarf_tip_mach": oarf_tip_mach(oarf_tip_speed),
         "profile_power_coefficient_blade_element": profile_power_coefficient(cd0),
-        "paper_baseline": PAPER_BASELINE, "sweeps": sweeps, "test_points": points,
+        "paper_ct_sigma": PAPER_CT_SIGMA, "paper_rpm": PAPER_RPM,
+        "model": model_settings(problem),
+        "bands": BANDS, "sweeps": sweeps, "test_points": points, "test_data": test_rows,
         "not_converged": failed,
     }
-    (HERE / "hover_sweep.json").write_text(json.dumps(result, indent=2) + "\n")
-    _plot(HERE / "hover_sweep.png", sweeps, test_rows, cd0, oarf_rpm)
-    (HERE / "hover_sweep.md").write_text(_markdown(sweeps, points, test_rows, cd0, oarf_rpm))
+    (out / "hover_sweep.json").write_text(json.dumps(result, indent=2) + "\n")
+    if not quick:
+        _plot(out / "hover_sweep.png", sweeps, test_rows, cd0, oarf_rpm)
     print(f"OARF rpm {oarf_rpm:.1f}; not converged: {failed or 'none'}")
-    for e in points:
-        print(f"{e['facility']} {e['run']} {e['collective_test_deg']:5.1f} deg  "
-              f"C_T/sigma {e['CT_sigma']:.4f}  F_M test {e['FM_test']:.4f}  "
-              f"rotornlp {_fmt(e.get('FM_model'))}")
-    return 1 if failed else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
