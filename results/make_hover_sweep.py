@@ -227,9 +227,9 @@ def _fmt(value, digits=4):
 BANDS = {"low": (0.0, 0.065), "design": (0.075, 0.136), "high": (0.14, 1.0)}
 
 
-def _band_range(points, band, key, facility=None):
+def _band_range(points, band, key, facility=None, bands=BANDS):
     """(min, max) of ``key`` over the converged test points of a C_T/sigma band."""
-    lo, hi = BANDS[band]
+    lo, hi = bands[band]
     values = [p[key] for p in points if lo <= p["CT_sigma"] <= hi and key in p
               and (facility is None or p["facility"] == facility)]
     return (min(values), max(values)) if values else (float("nan"), float("nan"))
@@ -240,7 +240,8 @@ def _span(pair, digits=2):
 
 
 def _sweep_value(sweeps, key, ct_sigma, field="figure_of_merit"):
-    row = next(r for r in sweeps[key] if r["ct_sigma_target"] == ct_sigma)
+    """``field`` of the sweep point nearest ``ct_sigma`` (the point itself when on the grid)."""
+    row = min(sweeps[key], key=lambda r: abs(r["ct_sigma_target"] - ct_sigma))
     return row[field]
 
 
@@ -251,6 +252,7 @@ def render(data: dict) -> str:
     sweeps, points, cd0, oarf_rpm = (data["sweeps"], data["test_points"], data["cd0"],
                                      data["oarf_rpm"])
     cp0 = profile_power_coefficient(cd0)
+    rpm = data["paper_rpm"]
     by = {k: {r["ct_sigma_target"]: r for r in v} for k, v in sweeps.items()}
     lines = [
         "# XV-15 hover: rotornlp F_M over C_T/sigma beside full-scale test data",
@@ -271,9 +273,9 @@ def render(data: dict) -> str:
         f"C_P0 = {cp0:.3e} of c_d0 = {cd0} (no rotornlp output in it). Tip elastic twist: "
         "nose-up positive.",
         "",
-        f"| C_T/sigma | F_M 565 rpm | F_M {oarf_rpm:.0f} rpm | F_M ply 0, {oarf_rpm:.0f} rpm | "
-        f"kappa | momentum F_M (kappa 1) | tip twist 565 rpm (deg) | "
-        f"tip twist ply 0 (deg) | alpha 0.75R 565 rpm (deg) |",
+        f"| C_T/sigma | F_M {rpm:g} rpm | F_M {oarf_rpm:.0f} rpm | F_M ply 0, {oarf_rpm:.0f} rpm | "
+        f"kappa | momentum F_M (kappa 1) | tip twist {rpm:g} rpm (deg) | "
+        f"tip twist ply 0 (deg) | alpha 0.75R {rpm:g} rpm (deg) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for c in sorted(by["rotornlp_565rpm"]):
@@ -328,7 +330,11 @@ def _test_scatter(test_rows):
     wadc = [r["FM"] - float(np.interp(r["CT_sigma"], x15, [q["FM"] for q in run15]))
             for r in run("WADC", "3") if x15[0] <= r["CT_sigma"] <= x15[-1]]
     shared = [c for c in run14 if c >= 4 and c in {r["collective_075_deg"] for r in run15}]
-    return (min(between), max(between)), (min(wadc), max(wadc)), (min(shared), max(shared))
+
+    def span(values):
+        return (min(values), max(values)) if values else (float("nan"), float("nan"))
+
+    return span(between), span(wadc), span(shared)
 
 
 def _discussion(data: dict, paper_baseline: dict) -> str:
@@ -440,7 +446,7 @@ wake contraction, no lift-dependent drag and no stall. Closing that needs airfoi
 
 INPUTS = ("hover_sweep.json", "paper_values.json")
 OUTPUT = "hover_sweep.md"
-QUICK = True  # compute(quick=True): the 565 rpm and OARF-rpm sweeps at 3 C_T/sigma, no test points
+QUICK = True  # compute(quick=True): the four sweeps at 3 C_T/sigma, no test points
 QUICK_SWEEP = (0.06, 0.10, 0.13)
 
 
@@ -469,11 +475,9 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     oarf_rpm = rpm_of_tip_speed(oarf_tip_speed)
     grid = QUICK_SWEEP if quick else SWEEP
     sweeps = {"rotornlp_565rpm": sweep(grid, PAPER_RPM),
-              "rotornlp_oarf_rpm": sweep(grid, oarf_rpm)}
-    if not quick:
-        sweeps["rotornlp_ply0_oarf_rpm"] = sweep(grid, oarf_rpm,
-                                                 ["section.layup.ply_angle_deg=0.0"])
-        sweeps["rotornlp_cd0_zero_oarf_rpm"] = sweep(grid, oarf_rpm, ["airfoil.cd0=0.0"])
+              "rotornlp_oarf_rpm": sweep(grid, oarf_rpm),
+              "rotornlp_ply0_oarf_rpm": sweep(grid, oarf_rpm, ["section.layup.ply_angle_deg=0.0"]),
+              "rotornlp_cd0_zero_oarf_rpm": sweep(grid, oarf_rpm, ["airfoil.cd0=0.0"])}
     points = [] if quick else compare_test_points(test_rows, cd0)
     failed = [(k, r["ct_sigma_target"]) for k, v in sweeps.items() for r in v
               if not r["converged"]] + [(p["facility"] + p["run"], p["CT_sigma"])

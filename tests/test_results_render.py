@@ -43,6 +43,7 @@ SCRIPTS = sorted(p for p in RESULTS.glob("make_*.py") if p.name != "make_all.py"
 ALLOWED: dict[str, dict[str, str]] = {
     "baseline.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "couplings.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
+    "hover_sweep.md": {"219486": "citation: NASA/CR-2017-219486"},
     "nested_benchmark.md": {"1e-6": "a key of rotornlp.nested.summarize: time to reach the "
                                     "SAND objective to 1e-6 relative"},
     "sweep_benchmark.md": {  # the set-up of rotornlp.sweep.bench_sweep (its docstring)
