@@ -65,7 +65,7 @@ ALLOWED: dict[str, dict[str, str]] = {
 # work in progress (issue 16): pages whose template still carries typed numbers, and scripts
 # without a render step yet; each entry is on the lead's TODO list
 PENDING_TYPED = {"rotor_speed.md": "problem settings typed in the template"}
-PENDING_SCRIPTS = {"make_fe_optimization.py"}
+PENDING_SCRIPTS: set[str] = set()
 # the number after these words is a reference, not a value: Table 2, Fig. 7, eq. 25, issue 6
 # ... and a radial station (0.75R) names a place on the blade
 REFERENCE = re.compile(r"\b(?:issues?|Tables?|Figs?\.|eqs?\.|Eqs?\.|equation|Ref\.|runs?|"
