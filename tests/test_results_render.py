@@ -42,6 +42,7 @@ SCRIPTS = sorted(p for p in RESULTS.glob("make_*.py") if p.name != "make_all.py"
 # results: {markdown file: {number: reason}}; every entry says why it is not from the JSON.
 ALLOWED: dict[str, dict[str, str]] = {
     "baseline.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
+    "rotor_speed.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "couplings.md": {"0.5": "the weights of the objective 0.5 F_M + 0.5 eta (its definition)"},
     "hover_sweep.md": {"219486": "citation: NASA/CR-2017-219486"},
     "nested_benchmark.md": {"1e-6": "a key of rotornlp.nested.summarize: time to reach the "
@@ -64,7 +65,7 @@ ALLOWED: dict[str, dict[str, str]] = {
 }
 # work in progress (issue 16): pages whose template still carries typed numbers, and scripts
 # without a render step yet; each entry is on the lead's TODO list
-PENDING_TYPED = {"rotor_speed.md": "problem settings typed in the template"}
+PENDING_TYPED: dict[str, str] = {}
 PENDING_SCRIPTS: set[str] = set()
 # the number after these words is a reference, not a value: Table 2, Fig. 7, eq. 25, issue 6
 # ... and a radial station (0.75R) names a place on the blade
