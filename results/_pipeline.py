@@ -6,6 +6,8 @@ A results script defines, at module level (importing it runs nothing):
   the JSON its own compute step writes (``paper_values.json`` holds the paper's published
   numbers, with the table or figure each comes from);
 * ``OUTPUT``: the markdown file it writes (``<name>.md``);
+* ``WRITES`` (optional, default ``INPUTS[:1]``): the JSON files its compute step writes
+  (make_all.py must run it before every script that reads them);
 * ``compute(out, quick=False, argv=())``: the expensive step -- solves, writes
   ``out/<name>.json`` (and figures); ``argv`` are the script's own options;
 * ``render(data) -> str``: pure, JSON -> markdown, no solving; ``data`` is the parsed

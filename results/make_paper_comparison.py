@@ -18,6 +18,7 @@ HERE = Path(__file__).resolve().parent
 INPUTS = ("sand_studies.json", "baseline.json", "couplings.json", "rotor_speed.json",
           "stability_all.json", "stability_constrained.json", "paper_values.json")
 OUTPUT = "paper_comparison.md"
+WRITES = ()  # compute writes nothing: the page is assembled from the other scripts' JSON
 SAME = 1e-8  # two optima whose objectives differ by less are the same optimum
 
 

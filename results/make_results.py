@@ -32,6 +32,7 @@ HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 INPUTS = ("baseline.json", "ply_sweep.json", "sand_studies.json", "paper_values.json")
 OUTPUT = "baseline.md"
+WRITES = ("baseline.json", "ply_sweep.json", "sand_studies.json")  # its compute's JSON
 QUICK = True  # compute(quick=True): baseline, ply sweep, the ply-only SAND study
 INFLOW_STATES = (8, 12, 16, 20)
 STUDIES = {

@@ -210,3 +210,18 @@ def test_number_tokenizer():
             "0.05-0.15, C_T^1.5")
     assert numbers(text) == {"0.8946", "0.13", "25000", "0.344", "2.36", "9.8e-11",
                              "1.5", "0.05", "0.15"}
+
+
+def test_make_all_orders_every_script():
+    """make_all.py runs every results script once, each after the scripts whose JSON it
+    reads (INPUTS written by another script's compute: that script comes first)."""
+    make_all = _module(RESULTS / "make_all.py")
+    order = make_all.scripts()
+    assert sorted(order) == sorted(p.stem for p in SCRIPTS)
+    writer = {name: Path(m.__file__).stem for m in MODULES
+              for name in getattr(m, "WRITES", m.INPUTS[:1])}
+    for m in MODULES:
+        me = Path(m.__file__).stem
+        for name in m.INPUTS:
+            if name in writer and writer[name] != me:
+                assert order.index(writer[name]) < order.index(me), (me, name)
