@@ -9,7 +9,8 @@ Each script follows the convention of results/_pipeline.py (compute -> JSON, ren
 every step prints a progress line with the time it took. ``--quick`` runs the compute step of
 the scripts that define ``QUICK = True`` with ``quick=True`` (few points, one study) into
 another directory, so that the stored results are never overwritten by a subset, and renders
-every page there (a page whose JSON was not recomputed is rendered from the stored one).
+their pages there (an input they did not recompute, such as paper_values.json, is read from
+results/).
 A script found in results/ but not in ORDER (a new one) runs after the ordered ones, before
 the pages assembled from several studies.
 """
@@ -82,7 +83,9 @@ def run(names, render_only: bool, quick: bool, out: Path) -> dict:
             times[name] = step(f"{name} (own command line)", lambda name=name: subprocess.run(
                 [sys.executable, str(HERE / f"{name}.py")], check=True))
             continue
-        if not render_only and (not quick or getattr(module, "QUICK", False)):
+        if quick and not getattr(module, "QUICK", False):
+            continue  # not recomputed: its stored page stands
+        if not render_only:
             times[f"{name} compute"] = step(
                 f"{name} compute{' (quick)' if quick else ''}",
                 lambda m=module: m.compute(out, quick=quick))

@@ -320,12 +320,15 @@ def render(data: dict) -> str:
         "`results/ply_sweep.png`, data in `results/ply_sweep.json`:", "",
         ply_sweep_table(sweep), "",
         "Like the paper, the cruise efficiency wants a more negative ply angle (nose-down "
-        "elastic\ntwist) than hover does, and both are very sensitive to it. Our optima lie "
-        f"closer to zero\n(hover {studies['ply_hover']['ply_deg']:+.1f} deg, cruise "
-        f"{studies['ply_cruise']['ply_deg']:+.1f} deg as SAND optima; paper "
-        f"{t2['hover']['ply_deg']:.1f} and {t2['cruise']['ply_deg']:.1f}) because the same "
-        "ply angle twists\nour softer box two to three times as much, and because our baseline "
-        "is nearly ideal in hover.", ""]
+        "elastic\ntwist) than hover does, and both are very sensitive to it. "
+        + (f"Our optima lie closer to zero\n(hover {studies['ply_hover']['ply_deg']:+.1f} deg, "
+           f"cruise {studies['ply_cruise']['ply_deg']:+.1f} deg as SAND optima; paper "
+           f"{t2['hover']['ply_deg']:.1f} and {t2['cruise']['ply_deg']:.1f}) because the same "
+           "ply angle twists\nour softer box two to three times as much, and because our "
+           "baseline is nearly ideal in hover."
+           if "ply_hover" in studies and "ply_cruise" in studies else
+           "(The hover-only and cruise-only SAND optima are not in this sand_studies.json: "
+           "a quick run.)"), ""]
     return "\n".join(lines)
 
 
