@@ -66,6 +66,8 @@ def main(module, argv=None) -> int:
                         help="directory of the JSON, figures and markdown (default results/)")
     args, rest = parser.parse_known_args(argv)
     out = Path(args.out)
+    if args.quick and not getattr(module, "QUICK", False):
+        parser.error("this script has no quick subset (QUICK is not set)")
     if args.render:
         if rest:
             parser.error(f"--render takes no other options: {' '.join(rest)}")
