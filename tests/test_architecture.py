@@ -60,7 +60,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("api", ("rotornlp.api",)),
     # the work behind a command line: analysis/optimization jobs with their files, grids
     # of them on Dask, the beam's stand-alone cases
-    ("jobs", ("rotornlp.run", "rotornlp.sweep", "rotornlp.beam.cli")),
+    ("jobs", ("rotornlp.run", "rotornlp.sweep", "rotornlp.beam.cli", "rotornlp.perf")),
     # command lines and the package facade (rotornlp.load -> rotornlp.api, lazily)
     ("command lines", ("rotornlp", "rotornlp.solve", "rotornlp.bench",
                        "rotornlp.beam.__main__",
