@@ -12,10 +12,9 @@ import pytest
 from scipy.optimize import brentq
 
 from rotornlp.analysis import solve_analysis, solve_condition
-from rotornlp.blade import baseline_design
+from rotornlp.blade import BladeStructure, baseline_design
 from rotornlp.model import RotorModel
 from rotornlp.problem import load_problem, read_document
-from rotornlp.rotor import BladeStructure
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
