@@ -216,13 +216,16 @@ class ConditionModel:
         )
 
     # ---- aerodynamics --------------------------------------------------------------------
-    def _point_kinematics(self, parts, props, point: _QuadraturePoint, xdot_parts=None):
-        """Relative wind W_B, Omega_B, and C^{aB} at a quadrature point (SX/DM)."""
+    def _point_kinematics(self, parts, props, point: _QuadraturePoint, xdot_parts=None,
+                          frame_rate=None):
+        """Relative wind W_B, Omega_B, and C^{aB} at a quadrature point (SX/DM). frame_rate:
+        the angular velocity of frame a (default Omega a3)."""
         i = point.element
         theta_bar = (parts["theta"][:, i] + parts["theta"][:, i + 1]) / 2
         c_aB = rotation_matrix(theta_bar).T @ props.orientations[i]
         c_Ba = c_aB.T
-        omega_a = ca.vertcat(0, 0, self.operating.omega)
+        omega_a = ca.vertcat(0, 0, self.operating.omega) if frame_rate is None else \
+            ca.vertcat(*[frame_rate[k] for k in range(3)])
         chord_vector = props.lengths[i] * ca.DM(self.blade_axis()) + (
             parts["u"][:, i + 1] - parts["u"][:, i]
         )
@@ -238,14 +241,15 @@ class ConditionModel:
         return point.radius * np.cos(self.geometry.precone) / self.geometry.radius
 
     def aerodynamic_loads(self, z, structure: BladeStructure, zdot=None, beam: Beam | None = None,
-                          extra_inflow=None):
+                          extra_inflow=None, frame_rate=None):
         """Lumped aerodynamic loads (ExternalLoads) and the per-point data (for outputs).
 
         zdot: time derivative of z (1/s) for the dynamic problem, None in the steady state.
         beam: the Beam whose layout x follows (default: this condition's clamped beam; the
         stability stage passes a flap-pinned one). extra_inflow: optional column, one entry
         per quadrature point (nondimensional, positive down), added to the axisymmetric
-        induced inflow there (the cyclic inflow of the stability stage).
+        induced inflow there (the cyclic inflow of the stability stage). frame_rate: the
+        angular velocity of frame a (3-vector, frame a; default Omega a3), for a moving hub.
 
         Dynamic terms: the section velocity rate Vdot3 passed to eq. 12 is the rate of the
         B-frame measure number of the section velocity at the quadrature point, as the
@@ -269,7 +273,8 @@ class ConditionModel:
         samples = []
         for k, point in enumerate(self._quadrature):
             i = point.element
-            v_b, w_b, c_aB = self._point_kinematics(parts, props, point, xdot_parts)
+            v_b, w_b, c_aB = self._point_kinematics(parts, props, point, xdot_parts,
+                                                    frame_rate)
             r_bar = self._radial(point)
             lam = self.inflow.induced_inflow(a, r_bar)
             if extra_inflow is not None:
@@ -350,14 +355,16 @@ class ConditionModel:
         op, g = self.operating, self.geometry
         return ca.sqrt((op.omega * g.radius)**2 + op.airspeed**2) / op.sound_speed
 
-    def beam_with_root(self, root: str) -> Beam:
-        """A Beam of this condition's mesh with another root condition (same state layout)."""
-        if root == self.beam.root:
+    def beam_with_root(self, root: str, pitch_flap: float = 0.0) -> Beam:
+        """A Beam of this condition's mesh with another root condition (same state layout);
+        pitch_flap: see rotornlp.beam.model.Beam."""
+        if root == self.beam.root and pitch_flap == 0.0:
             return self.beam
         cache = self.__dict__.setdefault("_root_beams", {})
-        if root not in cache:
-            cache[root] = Beam(self.geometry.n_elements, root=root)
-        return cache[root]
+        key = root if pitch_flap == 0.0 else (root, float(pitch_flap))
+        if key not in cache:
+            cache[key] = Beam(self.geometry.n_elements, root=root, pitch_flap=pitch_flap)
+        return cache[key]
 
     @property
     def quadrature_radii(self) -> np.ndarray:
@@ -365,7 +372,8 @@ class ConditionModel:
         return np.array([self._radial(p) for p in self._quadrature])
 
     def dynamic_residual(self, z, zdot, structure: BladeStructure, root: str = "clamped",
-                         root_point_moment=None, extra_inflow=None):
+                         root_point_moment=None, extra_inflow=None, pitch_flap: float = 0.0,
+                         frame_velocity=None, frame_rate=None):
         """R(z, z_dot) of the dynamic problem (paper eq. 18), physical time t (zdot in 1/s):
 
             [R_beam(x, x_dot; loads(z, z_dot)); K a_dot / Omega + L^-1 [V] a - tau/2; R_trim]
@@ -382,13 +390,18 @@ class ConditionModel:
         about a2 free). root_point_moment: optional 3-vector (frame a, N m) applied at the
         root point (the stability stage puts the steady hub moment there so that the steady
         state stays an equilibrium of the pinned blade). extra_inflow: see
-        :meth:`aerodynamic_loads`. With zdot = 0, root='clamped' and no extras this equals
-        :meth:`residual`.
+        :meth:`aerodynamic_loads`. pitch_flap: tan(delta3) of the pinned root (Beam).
+        frame_velocity, frame_rate: velocity of the rotor centre and angular velocity of the
+        blade frame a (3-vectors in frame a; default V a3 and Omega a3): a moving hub (whirl
+        flutter, rotornlp.stability.whirl_elastic) as base motion. The inflow parameter
+        lambda_f keeps the nominal V. With zdot = 0, root='clamped' and no extras this
+        equals :meth:`residual`.
         """
         op, g = self.operating, self.geometry
-        beam = self.beam_with_root(root)
+        beam = self.beam_with_root(root, pitch_flap)
         loads, props, samples = self.aerodynamic_loads(z, structure, zdot, beam=beam,
-                                                       extra_inflow=extra_inflow)
+                                                       extra_inflow=extra_inflow,
+                                                       frame_rate=frame_rate)
         if root_point_moment is not None:
             moments = ca.DM.zeros(3, g.n_elements + 1)
             moments = ca.horzcat(ca.vertcat(*[root_point_moment[k] for k in range(3)]),
@@ -397,7 +410,10 @@ class ConditionModel:
         x = z[self.layout.beam]
         xdot = zdot[self.layout.beam]
         r_beam = beam.residual(
-            x, xdot, props, omega_a=(0, 0, op.omega), v_frame=(0, 0, op.airspeed), loads=loads
+            x, xdot, props,
+            omega_a=(0, 0, op.omega) if frame_rate is None else frame_rate,
+            v_frame=(0, 0, op.airspeed) if frame_velocity is None else frame_velocity,
+            loads=loads,
         )
         tau = self._generalized_forces(samples)
         lambda_f = op.airspeed / (op.omega * g.radius)

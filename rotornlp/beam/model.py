@@ -231,11 +231,21 @@ class Beam:
 
     Unknown vector layout (see module docstring): ``[root(6), point_1(6) ... point_N(6),
     element_1(12) ... element_N(12)]`` with element blocks ``[F, M, V, Omega]``.
+
+    pitch_flap (root 'pinned_flap' only): kinematic pitch-flap coupling k = tan(delta3) of a
+    gimbal/flap hinge with the pitch links on a shaft-fixed swashplate: the root pitch
+    rotation follows the flap rotation, theta_1 = k theta_2 (Rodrigues parameters, small
+    angles), and the root slot 4 stays the flap rotation. The reaction moment then does no
+    work on that motion: M_1 dtheta_1 + M_2 dtheta_2 = 0, so M_2 = -k M_1 (M_1 the pitch-link
+    reaction, the unknown of slot 3). k = 0 is the plain flap hinge.
     """
 
-    def __init__(self, n_elements: int, root: str = "clamped"):
+    def __init__(self, n_elements: int, root: str = "clamped", pitch_flap: float = 0.0):
         if root not in ROOT_CONDITIONS:
             raise ValueError(f"root condition must be one of {sorted(ROOT_CONDITIONS)}")
+        if pitch_flap != 0.0 and root != "pinned_flap":
+            raise ValueError("pitch_flap coupling needs the 'pinned_flap' root")
+        self.pitch_flap = float(pitch_flap)
         self.n_elements = int(n_elements)
         self.root = root
         self.root_prescribed = ROOT_CONDITIONS[root]
@@ -262,6 +272,9 @@ class Beam:
             else:
                 root_disp.append(root[k])
                 root_load.append(0)
+        if self.pitch_flap != 0.0:
+            root_disp[3] = self.pitch_flap * root[4]
+            root_load[4] = -self.pitch_flap * root[3]
         root_disp = ca.vertcat(*root_disp)
         pts = ca.reshape(x[6 : 6 * npts], 6, n)
         elems = ca.reshape(x[6 * npts : 6 * npts + 12 * n], 12, n)

@@ -214,8 +214,8 @@ def gimbal_state(cm: ConditionModel, cm_gimbal: ConditionModel, z, structure: Bl
     moment_hub = -root_moment + length / 2 * ca.cross(axis, force_hub)
     reaction_moment = root_moment + length * ca.cross(axis, root_force)
     c_ab = blade_section_orientation(cm.geometry.precone, collective + structure.twist[0])
-    omega_a = ca.DM([0, 0, cm.operating.omega])
-    v_frame = ca.DM([0, 0, cm.operating.airspeed])
+    omega_a = ca.vertcat(0, 0, cm.operating.omega)  # DM, or SX for a symbolic speed
+    v_frame = ca.vertcat(0, 0, cm.operating.airspeed)
     mid = axis * length / 2
     hub_element = ca.vertcat(
         c_ab.T @ force_hub, c_ab.T @ moment_hub,
