@@ -45,8 +45,9 @@ torque following the finite shaft rotation (the rigid model's exact kinematics, 
 
 Not modelled: the perturbation of the inflow parameter lambda_f by the hub's axial velocity,
 the root-fitting mass's m r0^2 in the gimbal inertia (~2.5 %, as in the isolated cyclic model).
-Blade structural damping: not yet in the blade equations (no structural-damping input on main
-when this was written; ``blade_damping`` is accepted only as 0 so that it can plug in).
+Blade structural damping: the blade structure's own (BladeStructure.damping, the
+stiffness-proportional term of the beam, where rotornlp has it: it enters the blade Jacobians
+unchanged); the wing's modal damping is that of the whirl_flutter block.
 
 State [dz_0, dx_c, dx_s, a^1, b^1, q, q_dot]; A s' + B s = 0, eigenvalues by the shift-invert
 pencil solver (rotornlp.beam.analysis.eigenvalues).
@@ -128,14 +129,10 @@ class ElasticWhirlModel:
     blade_mass: float
     autorotational_inertia: float
     data: object
-    blade_damping: float = 0.0
     aerodynamics: bool = True
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.blade_damping != 0.0:
-            raise NotImplementedError("blade structural damping is not in the blade "
-                                      "equations yet")
         d = self.data
         self.omega = float(self.cm.operating.omega)
         self.pitch_flap = float(np.tan(d.delta3))
@@ -478,14 +475,17 @@ class ElasticWhirlModel:
 # ---------------------------------------------------------------------------------------------
 def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = True,
                         stiffness_scale: float = 1.0, gauss_points: int | None = None,
-                        blade_damping: float = 0.0) -> ElasticWhirlModel:
+                        blade_damping: float | None = None) -> ElasticWhirlModel:
     """ElasticWhirlModel of the problem's rotor with the design's blade (blade_props of
     rotornlp.blade.BladeModel.properties) on the wing/pylon of ``data`` (default: the
     problem's whirl_flutter block), ICAO atmosphere at its altitude, its rpm.
 
     stiffness_scale: the blade's compliances divided by it (the stiff-blade limit test).
     aerodynamics=False: density 1e-9 of the standard one and a fixed collective (the
-    structural frequencies; the loads are ~1e-9 of the real ones)."""
+    structural frequencies; the loads are ~1e-9 of the real ones). blade_damping: the
+    stiffness-proportional structural damping mu (s) of the blade (BladeStructure.damping,
+    constraints.stability.structural_damping where rotornlp has it); None keeps the
+    design's."""
     from rotornlp.aero.atmosphere import standard_atmosphere
     from rotornlp.model import GAUSS_POINTS, rotor_geometry
     from rotornlp.rotor import Airfoil, BladeStructure
@@ -506,13 +506,18 @@ def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = Tr
                         inflow_states=problem.inflow.radial_states,
                         gauss_points=gauss_points or GAUSS_POINTS)
     s = blade_props.structure
-    structure = BladeStructure(
-        twist=np.asarray(ca.DM(s.twist)).ravel(),
-        compliances=[ca.DM(c) / stiffness_scale for c in s.compliances],
-        masses=[ca.DM(m) for m in s.masses])
+    changes = {"twist": np.asarray(ca.DM(s.twist)).ravel(),
+               "compliances": [ca.DM(c) / stiffness_scale for c in s.compliances],
+               "masses": [ca.DM(m) for m in s.masses]}
+    if blade_damping is not None:
+        if "damping" not in {f.name for f in dataclasses.fields(BladeStructure)}:
+            raise NotImplementedError("this rotornlp has no blade structural damping "
+                                      "(BladeStructure.damping)")
+        changes["damping"] = float(blade_damping)
+    structure = dataclasses.replace(s, **changes)
     return ElasticWhirlModel(cm, speed, thrust, structure, float(blade_props.blade_mass),
                              float(blade_props.autorotational_inertia), data,
-                             blade_damping=blade_damping, aerodynamics=aerodynamics)
+                             aerodynamics=aerodynamics)
 
 
 @dataclass
@@ -528,42 +533,63 @@ class FlutterResult:
 
 def growth(model: ElasticWhirlModel, airspeed_kt, thrust_of_airspeed, z0=None,
            max_per_rev=4.0):
-    """(max real part, its mode, modes, trimmed z) at airspeed_kt with the scheduled thrust."""
+    """At airspeed_kt with the scheduled thrust: {criterion: (max real part, that mode)} for
+    'any' (every mode) and 'wing' (the modes named after a wing mode), the modes, and the
+    trimmed z."""
     v = airspeed_kt * KT
     thrust = thrust_of_airspeed(v)
     z = model.trim(v, thrust, z0)
-    mode_list, _ = model.eigenmodes(z, v, thrust, max_per_rev, named=3)
-    worst = max(mode_list, key=lambda m_: m_["real"])
-    return worst["real"], worst, mode_list, z
+    mode_list, _ = model.eigenmodes(z, v, thrust, max_per_rev, named=None)
+    out = {}
+    for criterion, subset in (("any", mode_list),
+                              ("wing", [m_ for m_ in mode_list if m_["name"].startswith("wing")])):
+        worst = max(subset, key=lambda m_: m_["real"]) if subset else \
+            {"real": -np.inf, "name": None}
+        out[criterion] = (worst["real"], worst)
+    return out, mode_list, z
 
 
 def flutter_speed(model: ElasticWhirlModel, thrust_of_airspeed, v_min_kt=100.0,
-                  v_max_kt=600.0, step_kt=20.0, tol_kt=0.5) -> FlutterResult:
+                  v_max_kt=600.0, step_kt=20.0, tol_kt=0.5, criteria=("any", "wing")):
     """Lowest airspeed (kt) where an eigenvalue crosses into Re > 0: the search of
     rotornlp.stability.whirl.flutter_speed (sweep, then bisection), the trim warm-started
-    along the sweep."""
+    along the sweep. Two criteria: 'any' mode (the stability boundary), and 'wing' -- the
+    modes named after a wing mode (whirl flutter proper; a rotor-alone blade instability,
+    e.g. the regressive lag mode without structural damping, is the 'any' boundary).
+    Returns {criterion: FlutterResult}; the sweep rows are (V_kt, growth, mode name)."""
     speeds = np.arange(v_min_kt, v_max_kt + 1e-9, step_kt)
-    sweep, z = [], None
-    states = {}
+    sweeps = {c: [] for c in criteria}
+    results, states = {}, {}
+    z = None
     for k, v in enumerate(speeds):
-        g, worst, mode_list, z = growth(model, v, thrust_of_airspeed, z)
+        values, mode_list, z = growth(model, v, thrust_of_airspeed, z)
         states[float(v)] = z
-        sweep.append((float(v), float(g), worst["name"]))
-        if g > 0:
+        for c in criteria:
+            if c in results:
+                continue
+            g, worst = values[c]
+            sweeps[c].append((float(v), float(g), worst["name"]))
+            if g <= 0:
+                continue
             if k == 0:
-                return FlutterResult(float(v), worst["name"], sweep, mode_list)
-            lo, hi = speeds[k - 1], v
-            z_lo = states[float(lo)]
-            last = (worst, mode_list)
+                results[c] = FlutterResult(float(v), worst["name"], sweeps[c], mode_list)
+                continue
+            lo, hi, z_lo, last = speeds[k - 1], v, states[float(speeds[k - 1])], \
+                (worst, mode_list)
             while hi - lo > tol_kt:
                 mid = 0.5 * (lo + hi)
-                g_mid, w_mid, l_mid, z_mid = growth(model, mid, thrust_of_airspeed, z_lo)
-                if g_mid > 0:
-                    hi, last = mid, (w_mid, l_mid)
+                v_mid, l_mid, z_mid = growth(model, mid, thrust_of_airspeed, z_lo)
+                if v_mid[c][0] > 0:
+                    hi, last = mid, (v_mid[c][1], l_mid)
                 else:
                     lo, z_lo = mid, z_mid
-            return FlutterResult(float(0.5 * (lo + hi)), last[0]["name"], sweep, last[1])
-    return FlutterResult(None, None, sweep)
+            results[c] = FlutterResult(float(0.5 * (lo + hi)), last[0]["name"], sweeps[c],
+                                       last[1])
+        if len(results) == len(criteria):
+            break
+    for c in criteria:
+        results.setdefault(c, FlutterResult(None, None, sweeps[c]))
+    return results
 
 
 def thrust_of_airspeed(problem, analysis, density):
@@ -577,25 +603,51 @@ def thrust_of_airspeed(problem, analysis, density):
 
 
 def elastic_whirl_flutter_check(problem, blade_props, analysis, data=None,
-                                stiffness_scale: float = 1.0) -> dict:
+                                stiffness_scale: float = 1.0, v_min_kt=None, step_kt=None,
+                                tol_kt=None) -> dict:
     """The post-check entry of the elastic model (rotornlp.stability.stability_check's
-    ``whirl_flutter_elastic``): flutter speed, critical mode, sweep, requirement met."""
+    ``whirl_flutter_elastic``): the stability boundary (any mode) and the whirl-flutter
+    speed (wing modes), critical modes, sweeps, requirement met (on the boundary: honest,
+    whatever mode limits it). Sweep settings default to the whirl_flutter block's."""
     data = data if data is not None else problem.whirl_flutter
     if data is None:
         return {"flutter_speed_kt": None, "requirement_kt": None, "stable": True,
                 "note": "no whirl_flutter block in the problem: whirl flutter not checked"}
     model = elastic_whirl_model(problem, blade_props, data, stiffness_scale=stiffness_scale)
     schedule = thrust_of_airspeed(problem, analysis, float(model.cm.operating.density))
-    result = flutter_speed(model, schedule, v_min_kt=data.sweep_min_kt,
-                           v_max_kt=data.sweep_max_kt, step_kt=data.sweep_step_kt,
-                           tol_kt=data.sweep_tolerance_kt)
-    speed = result.flutter_speed_kt
+    results = flutter_speed(model, schedule, v_min_kt=v_min_kt or data.sweep_min_kt,
+                            v_max_kt=data.sweep_max_kt, step_kt=step_kt or data.sweep_step_kt,
+                            tol_kt=tol_kt or data.sweep_tolerance_kt)
+    speed = results["any"].flutter_speed_kt
+    whirl = results["wing"].flutter_speed_kt
     return {
-        "flutter_speed_kt": speed, "critical_mode": result.critical_mode,
+        "flutter_speed_kt": speed, "critical_mode": results["any"].critical_mode,
+        "whirl_flutter_speed_kt": whirl, "whirl_critical_mode": results["wing"].critical_mode,
         "requirement_kt": data.requirement_kt,
         "stable": bool(speed is None or speed >= data.requirement_kt),
         "sweep": [{"airspeed_kt": v, "max_real_part": g, "mode": name}
-                  for v, g, name in result.sweep],
+                  for v, g, name in results["any"].sweep],
+        "sweep_wing_modes": [{"airspeed_kt": v, "max_real_part": g, "mode": name}
+                             for v, g, name in results["wing"].sweep],
         "model": "elastic blades (intrinsic beam, eq. 12 loads, Peters-He m = 0, 1) on 3 wing "
                  "modes (rotornlp.stability.whirl_elastic)",
     }
+
+
+def rigid_critical_mode(model, flutter_speed_kt, thrust_of_airspeed, above_kt=0.5) -> str:
+    """Name of the least-stable mode of the rigid-blade model (rotornlp.stability.whirl) just
+    above its flutter speed: the larger kinetic-energy share of the wing modes (generalized
+    mass with the rotor, as in :meth:`ElasticWhirlModel.name_mode`) and of the gimbal tilt
+    (I_d |beta|^2): 'wing beam / chord / torsion' or 'gimbal'."""
+    v = (flutter_speed_kt + above_kt) * KT
+    state = model.state_matrix(v, thrust_of_airspeed(v))
+    lam, vecs = np.linalg.eig(state)
+    k = int(np.argmax(lam.real))
+    q = np.abs(vecs[: model.n_dof, k]) ** 2
+    mass, *_ = model.structural_matrices()
+    energy = np.diag(mass) * q
+    ng = model.n_gimbal
+    gimbal = float(np.sum(energy[:ng]))
+    j = int(np.argmax(energy[ng:]))
+    return "gimbal" if gimbal > energy[ng + j] else \
+        "wing " + model.modes[j].name.removeprefix("wing_")

@@ -1,0 +1,252 @@
+"""Whirl flutter of the elastic blades against the rigid-blade model (issue 18): run from the
+repository root,
+
+    nice /work/venv/bin/python results/make_whirl_elastic.py [--md-only]
+
+Writes results/whirl_elastic.json, results/whirl_elastic.md (numbers written from the JSON
+by this script) and results/whirl_elastic.png. For every design: the rigid-blade flutter
+speed (rotornlp.stability.whirl, the problem file's sweep 100-600 kt, 20 kt, 0.5 kt) and the
+elastic model's (rotornlp.stability.whirl_elastic): the stability boundary (the first mode of
+any kind with Re > 0) and the whirl-flutter speed (the first WING mode with Re > 0), both by
+the same sweep-and-bisection search. The baseline uses the problem file's sweep; the other
+designs, to fit the run in the time, a sweep from 200 kt in 20 kt steps to 1 kt (stated in
+the md). Designs: the baseline, the CUS ply-angle sweep -30..+30 deg, every stored optimum
+that can be rebuilt (results/couplings.json: one SAND optimum of each layup family;
+results/sand_studies.json: the ply and ply+twist optima; results/stability_constrained.json
+and results/stability_all.json: the stability-constrained designs, including the 73-variable
+ones).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from rotornlp.analysis import solve_analysis
+from rotornlp.blade import baseline_design, design_from_dict
+from rotornlp.model import RotorModel
+from rotornlp.problem import load_problem
+from rotornlp.stability import whirl_flutter_check
+from rotornlp.stability.whirl import xv15_whirl_model
+from rotornlp.stability.whirl_elastic import elastic_whirl_flutter_check, rigid_critical_mode
+
+HERE = Path(__file__).resolve().parent
+PROBLEM = HERE.parent / "problems" / "xv15.yaml"
+PLY_SWEEP_DEG = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]
+COARSE = {"v_min_kt": 200.0, "step_kt": 20.0, "tol_kt": 1.0}
+STIFF = 1.0e4
+DISCUSSION = ""
+
+
+def designs():
+    """(label, group, overrides, design-builder) of every design of the study."""
+    out = [("baseline", "baseline", [], None)]
+    for ply in PLY_SWEEP_DEG:
+        out.append((f"CUS ply {ply:+.0f} deg", "ply_sweep", [], ("ply", ply)))
+    couplings = json.loads((HERE / "couplings.json").read_text())
+    seen = set()
+    for s in couplings["studies"]:
+        key = (s["study"], s["weights"])
+        if s["weights"] != "both" or key in seen:
+            continue
+        seen.add(key)
+        out.append((f"couplings {s['study']}", "couplings", s["overrides"], ("ply", s["ply_deg"])))
+    sand = json.loads((HERE / "sand_studies.json").read_text())
+    for name in ("ply_hover", "ply_cruise", "ply_twist_S1"):
+        s = sand[name]
+        out.append((f"sand {name}", "sand", s["overrides"],
+                    ("ply_twist", s["ply_deg"], s.get("twist_deg") if "twist" in name else None)))
+    constrained = json.loads((HERE / "stability_constrained.json").read_text())
+    for k, run in enumerate(constrained["runs"]):
+        out.append((f"stability_constrained run {k} ({run['study']})", "stability_constrained",
+                    [], ("dict", run["best_reached"]["design"])))
+    every = json.loads((HERE / "stability_all.json").read_text())
+    for k in ("A", "B"):
+        sc = every[k]["stability_constraint"]
+        for which in ("unconstrained", "best_reached"):
+            if "design" in sc.get(which, {}):
+                spec = ("dict", sc[which]["design"])
+                if any(o[3] == spec for o in out):
+                    continue
+                out.append((f"stability_all {k} {which} (73 variables)", "stability_all", [],
+                            spec))
+    return out
+
+
+def build(problem, spec):
+    base = baseline_design(problem)
+    if spec is None:
+        return base
+    if spec[0] == "ply":
+        return dataclasses.replace(base, ply_angle=np.radians(np.asarray(spec[1], dtype=float)))
+    if spec[0] == "ply_twist":
+        design = dataclasses.replace(base, ply_angle=np.radians(np.asarray(spec[1], dtype=float)))
+        if spec[2] is not None:
+            design = dataclasses.replace(design, twist=np.radians(np.asarray(spec[2], dtype=float)))
+        return design
+    return design_from_dict(problem, spec[1])
+
+
+def evaluate(label, group, overrides, spec, full_sweep=False, stiff=False):
+    problem = load_problem(PROBLEM, overrides=list(overrides))
+    model = RotorModel(problem)
+    design = build(problem, spec)
+    analysis = solve_analysis(problem, design, model)
+    if not analysis.converged:
+        return {"label": label, "group": group, "note": "steady state did not converge"}
+    props = model.blade.properties(design)
+    t0 = time.perf_counter()
+    rigid = whirl_flutter_check(problem, props, design, analysis)
+    t_rigid = time.perf_counter() - t0
+    fast = max(problem.conditions, key=lambda c: c.airspeed)
+    rigid_model = xv15_whirl_model(problem, props, design)
+    thrust = analysis.conditions[fast.name].outputs["thrust_N"]
+    from rotornlp.stability.whirl import thrust_schedule
+    schedule = thrust_schedule(thrust, fast.density, fast.airspeed, rigid_model.density)
+    rigid_mode = (rigid_critical_mode(rigid_model, rigid["flutter_speed_kt"], schedule)
+                  if rigid["flutter_speed_kt"] is not None else None)
+    sweep = {} if full_sweep else COARSE
+    t0 = time.perf_counter()
+    elastic = elastic_whirl_flutter_check(problem, props, analysis, **sweep)
+    t_elastic = time.perf_counter() - t0
+    row = {"label": label, "group": group, "overrides": list(overrides),
+           "ply_deg": np.degrees(np.atleast_1d(np.asarray(design.ply_angle, dtype=float))).tolist(),
+           "rigid_flutter_kt": rigid["flutter_speed_kt"], "rigid_critical_mode": rigid_mode,
+           "elastic_boundary_kt": elastic["flutter_speed_kt"],
+           "elastic_boundary_mode": elastic["critical_mode"],
+           "elastic_whirl_kt": elastic["whirl_flutter_speed_kt"],
+           "elastic_whirl_mode": elastic["whirl_critical_mode"],
+           "requirement_kt": elastic["requirement_kt"],
+           "elastic_sweep": elastic["sweep"], "elastic_sweep_wing": elastic["sweep_wing_modes"],
+           "sweep": "problem file (100-600 kt, 20 kt, 0.5 kt)" if full_sweep else
+           f"{COARSE['v_min_kt']:.0f}-600 kt, {COARSE['step_kt']:.0f} kt, "
+           f"{COARSE['tol_kt']:.0f} kt",
+           "seconds": {"rigid": t_rigid, "elastic": t_elastic}}
+    if stiff:
+        stiff_check = elastic_whirl_flutter_check(problem, props, analysis, stiffness_scale=STIFF)
+        row["stiff_blade"] = {"stiffness_scale": STIFF,
+                              "boundary_kt": stiff_check["flutter_speed_kt"],
+                              "boundary_mode": stiff_check["critical_mode"],
+                              "whirl_kt": stiff_check["whirl_flutter_speed_kt"]}
+    return row
+
+
+def _fmt(v, digits=1):
+    return "stable" if v is None else f"{v:.{digits}f}"
+
+
+def write_md(data):
+    rows = data["designs"]
+    base = next(r for r in rows if r["group"] == "baseline")
+    req = base["requirement_kt"]
+    lines = ["# Whirl flutter: elastic blades vs the rigid-blade model (issue 18)", "",
+             "Generated by `results/make_whirl_elastic.py` from `whirl_elastic.json`. Sea level, "
+             "458 rpm, XV-15 wing/pylon modes of the problem file, thrust = cruise thrust scaled "
+             "with dynamic pressure. Elastic model: rotornlp.stability.whirl_elastic (intrinsic "
+             "beams, eq. 12 loads, Peters-He m = 0 and m = 1, gimbal spring and delta3 = -15 "
+             "deg, NO blade structural damping on this branch). 'boundary' = first mode of any "
+             "kind with Re > 0; 'whirl' = first wing-named mode with Re > 0.", "",
+             "## Baseline", "",
+             "| model | flutter speed (kt) | critical mode |", "|---|---|---|",
+             "| design-stage prediction (NASA TM X-62407, quoted in the issue) | ~400 | "
+             "symmetric wing chord |",
+             f"| rigid blade (RAPID class) | {_fmt(base['rigid_flutter_kt'])} | "
+             f"{base['rigid_critical_mode']} |",
+             f"| elastic, stiff blade (EI, GJ x {base['stiff_blade']['stiffness_scale']:.0e}) | "
+             f"{_fmt(base['stiff_blade']['boundary_kt'])} | "
+             f"{base['stiff_blade']['boundary_mode']} |",
+             f"| elastic, whirl (wing modes) | {_fmt(base['elastic_whirl_kt'])} | "
+             f"{base['elastic_whirl_mode']} |",
+             f"| elastic, stability boundary (any mode) | {_fmt(base['elastic_boundary_kt'])} | "
+             f"{base['elastic_boundary_mode']} |", "",
+             "## Every design", "",
+             f"Requirement {req:.0f} kt. Sweep of each row in the last column.", "",
+             "| design | ply (deg) | rigid (kt) | rigid mode | elastic whirl (kt) | mode | "
+             "elastic boundary (kt) | mode | sweep |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "note" in r:
+            lines.append(f"| {r['label']} | | {r['note']} | | | | | | |")
+            continue
+        ply = ", ".join(f"{p:.1f}" for p in r["ply_deg"][:4]) + (" ..." if len(r["ply_deg"]) > 4
+                                                                  else "")
+        lines.append(f"| {r['label']} | {ply} | {_fmt(r['rigid_flutter_kt'])} | "
+                     f"{r['rigid_critical_mode']} | {_fmt(r['elastic_whirl_kt'])} | "
+                     f"{r['elastic_whirl_mode']} | {_fmt(r['elastic_boundary_kt'])} | "
+                     f"{r['elastic_boundary_mode']} | {r['sweep']} |")
+    tailored = [r for r in rows if r["group"] != "baseline" and "note" not in r]
+    lose_whirl = [r["label"] for r in tailored
+                  if r["elastic_whirl_kt"] is not None and r["elastic_whirl_kt"] < req]
+    lose_any = [r["label"] for r in tailored
+                if r["elastic_boundary_kt"] is not None and r["elastic_boundary_kt"] < req]
+    lose_rigid = [r["label"] for r in tailored
+                  if r["rigid_flutter_kt"] is not None and r["rigid_flutter_kt"] < req]
+    lines += ["", "## The paper's question", "",
+              f"Designs below {req:.0f} kt, rigid model: {', '.join(lose_rigid) or 'none'}.", "",
+              f"Designs whose elastic whirl flutter (wing modes) is below {req:.0f} kt: "
+              f"{', '.join(lose_whirl) or 'none'}.", "",
+              f"Designs whose elastic stability boundary (any mode) is below {req:.0f} kt: "
+              f"{', '.join(lose_any) or 'none'}.", "", data.get("discussion", ""), ""]
+    (HERE / "whirl_elastic.md").write_text("\n".join(lines))
+
+
+def plot(data):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in data["designs"] if r["group"] == "ply_sweep" and "note" not in r]
+    ply = [r["ply_deg"][0] for r in rows]
+    cap = 600.0
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for key, label, style in (("rigid_flutter_kt", "rigid blade", "s-"),
+                              ("elastic_whirl_kt", "elastic, wing modes", "o-"),
+                              ("elastic_boundary_kt", "elastic, any mode", "^--")):
+        ax.plot(ply, [cap if r[key] is None else r[key] for r in rows], style, label=label)
+    ax.axhline(rows[0]["requirement_kt"], color="k", lw=0.8, label="requirement")
+    ax.set_xlabel("CUS ply angle (deg)")
+    ax.set_ylabel("flutter speed (kt, 600 = stable to the sweep end)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(HERE / "whirl_elastic.png", dpi=130)
+
+
+PARTS = HERE / "data" / "whirl_elastic"
+
+
+def main(argv):
+    """No argument: every design, then the md and png. ``--part k/n``: only the designs
+    with index = k mod n, each to results/data/whirl_elastic/<index>.json (two processes
+    share the work); ``--merge``: collect those into whirl_elastic.json, md and png;
+    ``--md-only``: md and png from whirl_elastic.json."""
+    path = HERE / "whirl_elastic.json"
+    todo = designs()
+    if "--md-only" not in argv and "--merge" not in argv:
+        part, count = (int(x) for x in argv[argv.index("--part") + 1].split("/")) \
+            if "--part" in argv else (0, 1)
+        PARTS.mkdir(parents=True, exist_ok=True)
+        for index, (label, group, overrides, spec) in enumerate(todo):
+            if index % count != part:
+                continue
+            first = group == "baseline"
+            print(label, flush=True)
+            row = evaluate(label, group, overrides, spec, full_sweep=first, stiff=first)
+            (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
+        if count > 1:
+            return
+    if "--md-only" not in argv:
+        rows = [json.loads(f.read_text()) for f in sorted(PARTS.glob("*.json"))]
+        path.write_text(json.dumps({"designs": rows, "discussion": DISCUSSION}, indent=1))
+    data = json.loads(path.read_text())
+    write_md(data)
+    plot(data)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
