@@ -240,6 +240,9 @@ design:
 whirl_flutter:
   requirement_kt: 360        # DATA: paper and NASA TM X-62407: 1.2 V_dive at sea level
   altitude_m: 0.0            # DATA: the requirement is at sea level (ICAO atmosphere)
+  # ASSUMPTION (a setting): the post-check also runs the elastic-blade whirl model
+  # (rotornlp.stability.whirl_elastic, ~2-3 min); false keeps the paper's rigid-blade check only.
+  elastic_blades: false
   # ASSUMPTION: the sweep that finds the lowest flutter speed (bisection to the tolerance);
   # the maximum 600 kt is 1.67 x the requirement.
   airspeed_sweep_kt: {min: 100, max: 600, step: 20, tolerance: 0.5}

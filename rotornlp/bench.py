@@ -290,6 +290,16 @@ def bench_stability_gradient() -> dict:
     return run()
 
 
+@benchmark("whirl_elastic")
+def bench_whirl_elastic() -> dict:
+    """Whirl flutter of the XV-15 baseline: one flutter-speed evaluation, rigid-blade vs
+    elastic-blade model (same sweep and bisection). See
+    rotornlp.stability.whirl_elastic.benchmark_flutter_speed."""
+    from rotornlp.stability.whirl_elastic import benchmark_flutter_speed as run
+
+    return run()
+
+
 def _json_value(value):
     """A benchmark value for JSON: numbers and text as they are, anything else as text."""
     if isinstance(value, (bool, int, str)) or value is None:

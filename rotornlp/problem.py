@@ -215,6 +215,7 @@ SCHEMA: dict = {
         "requirement_kt": LEAF,
         "altitude_m": LEAF,
         "altitude_ft": LEAF,
+        "elastic_blades": LEAF,
         "airspeed_sweep_kt": {"min": LEAF, "max": LEAF, "step": LEAF, "tolerance": LEAF},
         "rotor": {"rpm": LEAF, "mass_kg": LEAF, "delta3_deg": LEAF,
                   "gimbal_frequency_per_rev": LEAF},
@@ -664,6 +665,7 @@ class WhirlFlutter:
     hub_ahead_of_ea: float
     semispan: float
     modes: tuple[WingMode, ...]
+    elastic_blades: bool = False  # also the elastic-blade post-check (stability.whirl_elastic)
 
     @property
     def omega(self) -> float:
@@ -1886,7 +1888,8 @@ def _whirl_flutter(root: _Node) -> WhirlFlutter | None:
         nacelle_length=py.number("nacelle_length_m", ge=0.0, unit="m"),
         nacelle_cg_aft_of_ea=py.number("nacelle_cg_aft_of_ea_m", unit="m"),
         hub_ahead_of_ea=py.number("hub_ahead_of_ea_m", unit="m"),
-        semispan=semispan, modes=tuple(modes))
+        semispan=semispan, modes=tuple(modes),
+        elastic_blades=bool(wf.boolean("elastic_blades", required=False, default=False)))
 
 
 def _element_indices(node: _Node, key: str, n: int) -> tuple[int, ...]:

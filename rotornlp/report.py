@@ -156,6 +156,14 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
         text = "none in the sweep" if speed is None else f"{speed:.1f} kt"
         lines += ["", f"Whirl flutter speed (sea level): {text}; requirement "
                   f"{whirl['requirement_kt']:.0f} kt: {'met' if whirl['stable'] else 'NOT met'}."]
+    elastic = stability.get("whirl_flutter_elastic")
+    if elastic and elastic.get("requirement_kt") is not None:
+        def kt(value):
+            return "none in the sweep" if value is None else f"{value:.1f} kt"
+        lines += ["", f"Elastic-blade model: stability boundary {kt(elastic['flutter_speed_kt'])}"
+                  f" ({elastic['critical_mode']}), whirl flutter of the wing modes "
+                  f"{kt(elastic['whirl_flutter_speed_kt'])} ({elastic['whirl_critical_mode']}); "
+                  f"requirement {'met' if elastic['stable'] else 'NOT met'}."]
     lines += placement_lines(stability.get("frequency_placement"))
     block = result.get("stability_constraint")
     if block:

@@ -149,11 +149,15 @@ def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
 
 
 def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
-                    max_per_rev=8.0, systems=None) -> dict:
+                    max_per_rev=8.0, systems=None, whirl_elastic=None) -> dict:
     """The ``"stability"`` dict of result.json for a design (default: the baseline); solves
     the analysis if none is given. stable: every listed eigenvalue has a real part <=
     constraints.stability.max_real_part and the flutter speed meets the requirement.
-    ``systems``: see :func:`isolated_rotor_modes`."""
+    ``systems``: see :func:`isolated_rotor_modes`. whirl_elastic: also the elastic-blade
+    whirl-flutter post-check (rotornlp.stability.whirl_elastic, ~2-3 min), entry
+    ``"whirl_flutter_elastic"``; its stability boundary below the requirement makes the
+    design unstable (same honesty rule as the rigid model's flutter speed). Default: the
+    problem file's whirl_flutter.elastic_blades (false)."""
     from rotornlp.analysis import solve_analysis
     from rotornlp.blade import baseline_design
     from rotornlp.model import RotorModel
@@ -175,6 +179,15 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
     if whirl:
         out["whirl_flutter"] = whirl_flutter_check(problem, blade_props, design, analysis)
         stable = stable and out["whirl_flutter"]["stable"]
+    if whirl_elastic is None:
+        whirl_elastic = bool(whirl and problem.whirl_flutter is not None and
+                             problem.whirl_flutter.elastic_blades)
+    if whirl_elastic:
+        from rotornlp.stability.whirl_elastic import elastic_whirl_flutter_check
+
+        out["whirl_flutter_elastic"] = elastic_whirl_flutter_check(problem, blade_props,
+                                                                   analysis)
+        stable = stable and out["whirl_flutter_elastic"]["stable"]
     out["stable"] = bool(stable)
     out["max_real_part_limit"] = limit
     placement = frequency_placement_report(problem, out)
