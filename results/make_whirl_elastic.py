@@ -136,8 +136,18 @@ def evaluate(label, group, overrides, spec, full_sweep=False, stiff=False):
     return row
 
 
-def _fmt(v, digits=1):
-    return "stable" if v is None else f"{v:.{digits}f}"
+def _fmt(v, digits=1, first=None):
+    """A flutter speed: 'stable' (none up to 600 kt), '<= V0' when unstable at the sweep's
+    first point V0 (the boundary is below the swept range), else the speed."""
+    if v is None:
+        return "stable to 600"
+    if first is not None and abs(v - first) < 1e-9:
+        return f"<= {v:.0f}"
+    return f"{v:.{digits}f}"
+
+
+def _first(row):
+    return row["elastic_sweep"][0]["airspeed_kt"] if row.get("elastic_sweep") else None
 
 
 def write_md(data):
@@ -175,8 +185,9 @@ def write_md(data):
         ply = ", ".join(f"{p:.1f}" for p in r["ply_deg"][:4]) + (" ..." if len(r["ply_deg"]) > 4
                                                                   else "")
         lines.append(f"| {r['label']} | {ply} | {_fmt(r['rigid_flutter_kt'])} | "
-                     f"{r['rigid_critical_mode']} | {_fmt(r['elastic_whirl_kt'])} | "
-                     f"{r['elastic_whirl_mode']} | {_fmt(r['elastic_boundary_kt'])} | "
+                     f"{r['rigid_critical_mode']} | {_fmt(r['elastic_whirl_kt'], 1, _first(r))} | "
+                     f"{r['elastic_whirl_mode']} | "
+                     f"{_fmt(r['elastic_boundary_kt'], 1, _first(r))} | "
                      f"{r['elastic_boundary_mode']} | {r['sweep']} |")
     tailored = [r for r in rows if r["group"] != "baseline" and "note" not in r]
     lose_whirl = [r["label"] for r in tailored
@@ -190,8 +201,55 @@ def write_md(data):
               f"Designs whose elastic whirl flutter (wing modes) is below {req:.0f} kt: "
               f"{', '.join(lose_whirl) or 'none'}.", "",
               f"Designs whose elastic stability boundary (any mode) is below {req:.0f} kt: "
-              f"{', '.join(lose_any) or 'none'}.", "", data.get("discussion", ""), ""]
+              f"{', '.join(lose_any) or 'none'}.", ""] + discussion(base, rows)
     (HERE / "whirl_elastic.md").write_text("\n".join(lines))
+
+
+def discussion(base, rows):
+    """The reading of the numbers (every number from the JSON rows)."""
+    stiff = base["stiff_blade"]
+    diff = 100 * (stiff["boundary_kt"] - base["rigid_flutter_kt"]) / base["rigid_flutter_kt"]
+    ply = [r for r in rows if r["group"] == "ply_sweep" and "note" not in r]
+    rigid_span = (min(r["rigid_flutter_kt"] for r in ply), max(r["rigid_flutter_kt"] for r in ply))
+    return [
+        "## Reading", "",
+        f"* Stiff-blade limit: with EI, GJ, EA x {stiff['stiffness_scale']:.0e} the elastic model "
+        f"flutters at {stiff['boundary_kt']:.1f} kt ({stiff['boundary_mode']}) against the "
+        f"rigid model's {base['rigid_flutter_kt']:.1f} kt ({base['rigid_critical_mode']}), "
+        f"{diff:+.1f} %: the two formulations agree; what remains is their aerodynamics "
+        "(Peters-He dynamic inflow vs frozen uniform momentum inflow, non-circulatory terms, "
+        "quadrature, precone; tests/test_whirl_elastic.py).",
+        f"* Elastic baseline: the wing modes go unstable at {_fmt(base['elastic_whirl_kt'])} kt "
+        f"({base['elastic_whirl_mode']}), the design-stage prediction's critical mode, but "
+        f"{base['rigid_flutter_kt'] - base['elastic_whirl_kt']:.0f} kt below the rigid-blade "
+        "value and below the design-stage ~400 kt. The difference is the blades' own "
+        "dynamics: the in-plane (lag) flexibility couples the hub's fore-aft/yaw motion of "
+        "the chord mode with the regressing and advancing lag modes, which a rigid blade "
+        "cannot do. The first instability of all is earlier still, at "
+        f"{_fmt(base['elastic_boundary_kt'])} kt, a {base['elastic_boundary_mode']} mode: it is "
+        "a rotor-alone instability (it stays with the wing made rigid), the low-frequency "
+        "(omega_lag - Omega) cyclic lag mode of the undamped blade at sea-level dynamic "
+        "pressure.",
+        "* No blade structural damping is in these blades (the structural-damping input of "
+        "the credible-optimum issue was not on main when this ran). Lag modes are the ones "
+        "a few percent of structural damping stabilizes, so the boundary and the chord-mode "
+        "speed are lower bounds that will rise with it; the stiff-blade and rigid results do "
+        "not depend on it.",
+        f"* Extension-twist coupling (CUS ply sweep): the rigid model gives "
+        f"{rigid_span[0]:.1f}-{rigid_span[1]:.1f} kt for every ply angle (it sees the blade "
+        "only through mass and twist); the elastic model changes with the ply angle (table), "
+        "and where the first instability is below the swept range's start it is a mode of "
+        "the rotor itself: " + ("; ".join(f"{r['label']}: {r['elastic_boundary_mode']}"
+                                           for r in ply if r["elastic_boundary_kt"] is not None
+                                           and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
+                                 or "none") + ". So yes, strong "
+        "extension-twist coupling can destroy the stability margin that the rigid model "
+        "reports; the mechanism found here is mostly the blade's own modes rather than "
+        "classical whirl of the wing modes.",
+        "* The 'wing modes' criterion names each mode by the larger kinetic-energy share "
+        "(wing with the rotor, or the blades relative to the shaft); strongly coupled modes "
+        "can change name along the sweep, so that column is a label on the same eigenvalues, "
+        "the boundary column is not.", ""]
 
 
 def plot(data):

@@ -152,3 +152,47 @@ def test_aero_off_frequencies_match_apart_and_veer_at_crossing(xv15):
     assert len(near) >= 2
     gaps = np.diff(near)
     assert np.min(gaps) > 0.01 * f_b
+
+
+def test_pitch_flap_root_kinematics():
+    """Beam(pitch_flap=k) with the pinned root: theta_1 = k theta_2 and the reaction moment
+    does no work on that motion, M_2 = -k M_1 (so M_1 dtheta_1 + M_2 dtheta_2 = 0)."""
+    import casadi as ca
+
+    from rotornlp.beam.model import Beam
+
+    k = np.tan(np.radians(-15.0))
+    beam = Beam(3, root="pinned_flap", pitch_flap=k)
+    x = np.zeros(beam.n_states)
+    x[3], x[4] = 7.0, 0.02  # root slots: reaction M_1 (N m), flap rotation theta_2 (rad)
+    parts = beam.unpack(ca.DM(x))
+    theta = np.array(parts["theta"])[:, 0]
+    load = np.array(parts["root_load"]).ravel()
+    assert theta[0] == pytest.approx(k * 0.02, rel=1e-15)
+    assert load[4] == pytest.approx(-k * 7.0, rel=1e-15)
+    assert load[3] * theta[0] + load[4] * theta[1] == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(ValueError):
+        Beam(3, root="clamped", pitch_flap=k)
+
+
+def test_axial_frame_velocity_is_an_airspeed_change(xv15):
+    """The hub moving at dv along the shaft is the same flight at V + dv for the blade: the
+    beam rows of dynamic_residual with frame_velocity = (0, 0, V + dv) equal those of the
+    condition flown at V + dv (to round-off; the inflow rows keep the nominal lambda_f by
+    design and are not compared)."""
+    import casadi as ca
+
+    problem, props, *_ = xv15
+    model = elastic_whirl_model(problem, props)
+    v, dv, thrust = 250 * KT, 3.0, 2.0e4
+    base = model.numeric_condition(v, thrust)
+    moved = model.numeric_condition(v + dv, thrust)
+    z = base.initial_guess(model.structure)
+    zdot = np.zeros_like(z)
+    n_beam = base.layout.n_beam
+    r_frame = np.array(base.dynamic_residual(ca.DM(z), ca.DM(zdot), model.structure,
+                                             frame_velocity=(0, 0, v + dv))).ravel()
+    r_speed = np.array(moved.dynamic_residual(ca.DM(z), ca.DM(zdot),
+                                              model.structure)).ravel()
+    scale = np.max(np.abs(r_speed[:n_beam]))
+    np.testing.assert_allclose(r_frame[:n_beam], r_speed[:n_beam], atol=1e-12 * scale)
