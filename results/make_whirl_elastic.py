@@ -290,7 +290,7 @@ def main(argv):
             if "--part" in argv else (0, 1)
         PARTS.mkdir(parents=True, exist_ok=True)
         for index, (label, group, overrides, spec) in enumerate(todo):
-            if index % count != part:
+            if index % count != part or (PARTS / f"{index:02d}.json").exists():
                 continue
             first = group == "baseline"
             print(label, flush=True)
