@@ -69,7 +69,9 @@ import yaml
 
 from rotornlp.analysis import AnalysisResult, blade_summary, solve_condition
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design, design_from_dict
+from rotornlp.check import check_report
 from rotornlp.errors import ProblemError
+from rotornlp.jsonio import jsonable
 from rotornlp.kkt import within
 from rotornlp.model import RotorModel
 from rotornlp.problem import (
@@ -85,7 +87,7 @@ from rotornlp.problem import (
 from rotornlp.report import format_angles
 
 __all__ = ["RotorProblem", "Result", "load", "load_result", "analysis_data", "model_key",
-           "nlp_key", "DESIGN_PATHS", "STRATEGIES", "sweep"]
+           "nlp_key", "DESIGN_PATHS", "STRATEGIES"]
 
 #: Document path of the baseline value of each design group (what ``fix(value=...)`` sets).
 DESIGN_PATHS = {
@@ -170,22 +172,6 @@ def nlp_key(problem) -> tuple:
 # ---------------------------------------------------------------------------------------------
 # small helpers
 # ---------------------------------------------------------------------------------------------
-def _jsonable(value):
-    """JSON-safe copy: numpy to Python, non-finite floats to None (as result.json)."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (float, np.floating)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
-
-
 def _group_names(names) -> list[str]:
     out = []
     for name in names:
@@ -208,7 +194,7 @@ class Result:
 
     def __init__(self, data: dict, history: list | None = None, *, design=None, states=None,
                  sand_vectors=None, nlp_key=None, baseline=None):
-        self.data = _jsonable(data)
+        self.data = jsonable(data)
         self.history = list(history or [])
         self._design = design
         self._states = states
@@ -576,9 +562,7 @@ class RotorProblem:
     def check_report(self) -> str:
         """The baseline blade per element and its totals against the limits, the conditions
         and the design variables: the text of ``python -m rotornlp.solve --check``
-        (rotornlp.solve.check_report); nothing is solved."""
-        from rotornlp.solve import check_report
-
+        (rotornlp.check.check_report); nothing is solved."""
         return check_report(self._problem)
 
     # ---- document --------------------------------------------------------------------------
@@ -708,7 +692,7 @@ class RotorProblem:
     def _value_into(self, doc: dict, name: str, value) -> None:
         if isinstance(value, Result):
             value = value._need("design")[RESULT_DESIGN_KEYS[name]]
-        value = _jsonable(value)
+        value = jsonable(value)
         if name == "twist":
             values = np.atleast_1d(np.asarray(value, dtype=float))
             problem = self._problem
@@ -752,7 +736,7 @@ class RotorProblem:
                 upper = old.get("upper") if upper is None else upper
             else:
                 raise ProblemError(path, "give both lower and upper (no bounds in the file)")
-        lower, upper = _jsonable(lower), _jsonable(upper)
+        lower, upper = jsonable(lower), jsonable(upper)
         if isinstance(lower, list) or isinstance(upper, list):
             set_path(doc, path, {"lower": lower, "upper": upper})
         else:
@@ -1264,13 +1248,6 @@ def load(path_or_dict, overrides: Iterable[str] = ()) -> RotorProblem:
         raise ProblemError("", f"expected a file path or a mapping, got "
                            f"{type(path_or_dict).__name__}")
     return RotorProblem(apply_overrides(doc, overrides), source)
-
-
-def sweep(problem, params: Mapping, **options):
-    """A grid of analyses or optimizations on Dask (rotornlp.sweep.run_sweep)."""
-    from rotornlp.sweep import run_sweep
-
-    return run_sweep(problem, params, **options)
 
 
 def bench_api() -> dict:

@@ -47,8 +47,9 @@ import numpy as np
 from rotornlp.aero.inflow import PetersHe
 from rotornlp.beam.analysis import classify_mode, eigenvalues
 from rotornlp.beam.kinematics import blade_section_orientation
+from rotornlp.blade import BladeStructure
 from rotornlp.newton import NewtonSolver
-from rotornlp.rotor import BladeStructure, ConditionModel, RotorGeometry
+from rotornlp.rotor import ConditionModel, RotorGeometry
 
 
 # ---------------------------------------------------------------------------------------------
@@ -77,12 +78,6 @@ class LinearSystem:
 
 def _numeric(value) -> np.ndarray:
     return np.array(ca.DM(value))
-
-
-def _drop(matrix, rows, cols):
-    keep_r = np.setdiff1d(np.arange(matrix.shape[0]), rows)
-    keep_c = np.setdiff1d(np.arange(matrix.shape[1]), cols)
-    return matrix[np.ix_(keep_r, keep_c)]
 
 
 def collective_matrices(cm: ConditionModel, z, structure: BladeStructure):
