@@ -136,6 +136,34 @@ def evaluate(label, group, overrides, spec, full_sweep=False, stiff=False):
     return row
 
 
+def isolated_rotor(label, group, overrides, spec, airspeed_kt):
+    """The rotor alone (no wing) at the elastic boundary speed: largest real part (1/s) of
+    the collective (clamped blade, m = 0 inflow) and cyclic (free gimbal, m = 1 inflow)
+    systems of rotornlp.stability at that sea-level trim, and their mode types -- is the
+    first instability a whirl mode or a mode of the rotor itself?"""
+    from rotornlp.stability import collective_system, cyclic_system, modes
+    from rotornlp.stability.whirl import KT
+    from rotornlp.stability.whirl_elastic import elastic_whirl_model, thrust_of_airspeed
+
+    problem = load_problem(PROBLEM, overrides=list(overrides))
+    model = RotorModel(problem)
+    design = build(problem, spec)
+    analysis = solve_analysis(problem, design, model)
+    elastic = elastic_whirl_model(problem, model.blade.properties(design))
+    schedule = thrust_of_airspeed(problem, analysis, float(elastic.cm.operating.density))
+    v = airspeed_kt * KT
+    z = elastic.trim(v, schedule(v))
+    cm = elastic.numeric_condition(v, schedule(v))
+    out = {"airspeed_kt": airspeed_kt}
+    for name, system in (("collective", collective_system(cm, z, elastic.structure,
+                                                          elastic.blade_mass)),
+                         ("cyclic", cyclic_system(cm, z, elastic.structure, elastic.blade_mass))):
+        worst = max(modes(system, 4.0), key=lambda m: m["real"])
+        out[name] = {"max_real_part": worst["real"], "type": worst["type"],
+                     "frequency_per_rev": worst["frequency_per_rev"]}
+    return out
+
+
 def _fmt(v, digits=1, first=None):
     """A flutter speed: 'stable' (none up to 600 kt), '<= V0' when unstable at the sweep's
     first point V0 (the boundary is below the swept range), else the speed."""
@@ -189,6 +217,20 @@ def write_md(data):
                      f"{r['elastic_whirl_mode']} | "
                      f"{_fmt(r['elastic_boundary_kt'], 1, _first(r))} | "
                      f"{r['elastic_boundary_mode']} | {r['sweep']} |")
+    iso = [r for r in rows if "isolated_rotor" in r]
+    if iso:
+        lines += ["", "The rotor alone (no wing; rotornlp.stability collective and cyclic "
+                  "systems, free gimbal, at the same sea-level trim) at the elastic boundary "
+                  "speed: largest real part (1/s) and its mode.", "",
+                  "| design | airspeed (kt) | collective | cyclic |", "|---|---|---|---|"]
+        for r in iso:
+            i = r["isolated_rotor"]
+            lines.append(
+                f"| {r['label']} | {i['airspeed_kt']:.1f} | "
+                f"{i['collective']['max_real_part']:+.3f} ({i['collective']['type']}, "
+                f"{i['collective']['frequency_per_rev']:.2f}/rev) | "
+                f"{i['cyclic']['max_real_part']:+.3f} ({i['cyclic']['type']}, "
+                f"{i['cyclic']['frequency_per_rev']:.2f}/rev) |")
     tailored = [r for r in rows if r["group"] != "baseline" and "note" not in r]
     lose_whirl = [r["label"] for r in tailored
                   if r["elastic_whirl_kt"] is not None and r["elastic_whirl_kt"] < req]
@@ -279,8 +321,9 @@ PARTS = HERE / "data" / "whirl_elastic"
 
 
 def main(argv):
-    """No argument: every design, then the md and png. ``--part k/n``: only the designs
-    with index = k mod n, each to results/data/whirl_elastic/<index>.json (two processes
+    """No argument: every design, then the md and png. ``--isolated``: add the rotor alone
+    at the boundary speed to the finished baseline and ply-sweep parts. ``--part k/n``: only
+    the designs with index = k mod n, each to results/data/whirl_elastic/<index>.json (two processes
     share the work); ``--merge``: collect those into whirl_elastic.json, md and png;
     ``--md-only``: md and png from whirl_elastic.json."""
     path = HERE / "whirl_elastic.json"
@@ -298,6 +341,18 @@ def main(argv):
             (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
         if count > 1:
             return
+    if "--isolated" in argv:  # the rotor alone at the boundary of the baseline and ply sweep
+        for index, (label, group, overrides, spec) in enumerate(todo):
+            target = PARTS / f"{index:02d}.json"
+            if group not in ("baseline", "ply_sweep") or not target.exists():
+                continue
+            row = json.loads(target.read_text())
+            if row.get("elastic_boundary_kt") is not None and "isolated_rotor" not in row:
+                print(label, flush=True)
+                row["isolated_rotor"] = isolated_rotor(label, group, overrides, spec,
+                                                       row["elastic_boundary_kt"])
+                target.write_text(json.dumps(row, indent=1))
+        return
     if "--md-only" not in argv:
         rows = [json.loads(f.read_text()) for f in sorted(PARTS.glob("*.json"))]
         path.write_text(json.dumps({"designs": rows, "discussion": DISCUSSION}, indent=1))
