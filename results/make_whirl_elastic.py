@@ -310,7 +310,7 @@ def plot(data):
         ax.plot(ply, [cap if r[key] is None else r[key] for r in rows], style, label=label)
     ax.axhline(rows[0]["requirement_kt"], color="k", lw=0.8, label="requirement")
     ax.set_xlabel("CUS ply angle (deg)")
-    ax.set_ylabel("flutter speed (kt, 600 = stable to the sweep end)")
+    ax.set_ylabel("flutter speed (kt; 200 = unstable at the first point)")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -328,19 +328,6 @@ def main(argv):
     ``--md-only``: md and png from whirl_elastic.json."""
     path = HERE / "whirl_elastic.json"
     todo = designs()
-    if "--md-only" not in argv and "--merge" not in argv:
-        part, count = (int(x) for x in argv[argv.index("--part") + 1].split("/")) \
-            if "--part" in argv else (0, 1)
-        PARTS.mkdir(parents=True, exist_ok=True)
-        for index, (label, group, overrides, spec) in enumerate(todo):
-            if index % count != part or (PARTS / f"{index:02d}.json").exists():
-                continue
-            first = group == "baseline"
-            print(label, flush=True)
-            row = evaluate(label, group, overrides, spec, full_sweep=first, stiff=first)
-            (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
-        if count > 1:
-            return
     if "--isolated" in argv:  # the rotor alone at the boundary of the baseline and ply sweep
         for index, (label, group, overrides, spec) in enumerate(todo):
             target = PARTS / f"{index:02d}.json"
@@ -353,6 +340,19 @@ def main(argv):
                                                        row["elastic_boundary_kt"])
                 target.write_text(json.dumps(row, indent=1))
         return
+    if not {"--md-only", "--merge"} & set(argv):
+        part, count = (int(x) for x in argv[argv.index("--part") + 1].split("/")) \
+            if "--part" in argv else (0, 1)
+        PARTS.mkdir(parents=True, exist_ok=True)
+        for index, (label, group, overrides, spec) in enumerate(todo):
+            if index % count != part or (PARTS / f"{index:02d}.json").exists():
+                continue
+            first = group == "baseline"
+            print(label, flush=True)
+            row = evaluate(label, group, overrides, spec, full_sweep=first, stiff=first)
+            (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
+        if count > 1:
+            return
     if "--md-only" not in argv:
         rows = [json.loads(f.read_text()) for f in sorted(PARTS.glob("*.json"))]
         path.write_text(json.dumps({"designs": rows, "discussion": DISCUSSION}, indent=1))
