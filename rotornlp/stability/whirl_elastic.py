@@ -550,17 +550,20 @@ def growth(model: ElasticWhirlModel, airspeed_kt, thrust_of_airspeed, z0=None,
 
 
 def flutter_speed(model: ElasticWhirlModel, thrust_of_airspeed, v_min_kt=100.0,
-                  v_max_kt=600.0, step_kt=20.0, tol_kt=0.5, criteria=("any", "wing")):
+                  v_max_kt=600.0, step_kt=20.0, tol_kt=0.5, criteria=("any", "wing"),
+                  z_start=None):
     """Lowest airspeed (kt) where an eigenvalue crosses into Re > 0: the search of
     rotornlp.stability.whirl.flutter_speed (sweep, then bisection), the trim warm-started
     along the sweep. Two criteria: 'any' mode (the stability boundary), and 'wing' -- the
     modes named after a wing mode (whirl flutter proper; a rotor-alone blade instability,
     e.g. the regressive lag mode without structural damping, is the 'any' boundary).
-    Returns {criterion: FlutterResult}; the sweep rows are (V_kt, growth, mode name)."""
+    Returns {criterion: FlutterResult}; the sweep rows are (V_kt, growth, mode name).
+    z_start: the first trim's starting point (e.g. a converged state of another condition,
+    same layout); default the momentum guess."""
     speeds = np.arange(v_min_kt, v_max_kt + 1e-9, step_kt)
     sweeps = {c: [] for c in criteria}
     results, states = {}, {}
-    z = None
+    z = None if z_start is None else np.asarray(z_start, dtype=float)
     for k, v in enumerate(speeds):
         values, mode_list, z = growth(model, v, thrust_of_airspeed, z)
         states[float(v)] = z
@@ -602,6 +605,13 @@ def thrust_of_airspeed(problem, analysis, density):
     return thrust_schedule(thrust, fast.density, fast.airspeed, density)
 
 
+def _start_state(problem, analysis):
+    """The fastest axial condition's converged state: the first whirl trim starts there (the
+    momentum guess fails for some optimized twists)."""
+    fast = max(problem.conditions, key=lambda c: c.airspeed)
+    return np.asarray(analysis.conditions[fast.name].z, dtype=float)
+
+
 def elastic_whirl_flutter_check(problem, blade_props, analysis, data=None,
                                 stiffness_scale: float = 1.0, v_min_kt=None, step_kt=None,
                                 tol_kt=None) -> dict:
@@ -617,7 +627,8 @@ def elastic_whirl_flutter_check(problem, blade_props, analysis, data=None,
     schedule = thrust_of_airspeed(problem, analysis, float(model.cm.operating.density))
     results = flutter_speed(model, schedule, v_min_kt=v_min_kt or data.sweep_min_kt,
                             v_max_kt=data.sweep_max_kt, step_kt=step_kt or data.sweep_step_kt,
-                            tol_kt=tol_kt or data.sweep_tolerance_kt)
+                            tol_kt=tol_kt or data.sweep_tolerance_kt,
+                            z_start=_start_state(problem, analysis))
     speed = results["any"].flutter_speed_kt
     whirl = results["wing"].flutter_speed_kt
     return {
