@@ -112,7 +112,12 @@ def evaluate(label, group, overrides, spec, full_sweep=False, stiff=False):
                   if rigid["flutter_speed_kt"] is not None else None)
     sweep = {} if full_sweep else COARSE
     t0 = time.perf_counter()
-    elastic = elastic_whirl_flutter_check(problem, props, analysis, **sweep)
+    try:
+        elastic = elastic_whirl_flutter_check(problem, props, analysis, **sweep)
+    except RuntimeError as error:  # a trim that does not converge: said, not hidden
+        return {"label": label, "group": group, "overrides": list(overrides),
+                "rigid_flutter_kt": rigid["flutter_speed_kt"], "rigid_critical_mode": rigid_mode,
+                "note": f"elastic model not evaluated: {error}"}
     t_elastic = time.perf_counter() - t0
     row = {"label": label, "group": group, "overrides": list(overrides),
            "ply_deg": np.degrees(np.atleast_1d(np.asarray(design.ply_angle, dtype=float))).tolist(),
@@ -208,7 +213,8 @@ def write_md(data):
              "elastic boundary (kt) | mode | sweep |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "note" in r:
-            lines.append(f"| {r['label']} | | {r['note']} | | | | | | |")
+            lines.append(f"| {r['label']} | | {_fmt(r.get('rigid_flutter_kt'))} | "
+                         f"{r.get('rigid_critical_mode')} | {r['note']} | | | | |")
             continue
         ply = ", ".join(f"{p:.1f}" for p in r["ply_deg"][:4]) + (" ..." if len(r["ply_deg"]) > 4
                                                                   else "")
