@@ -274,10 +274,13 @@ def discussion(base, rows):
         "dynamics: the in-plane (lag) flexibility couples the hub's fore-aft/yaw motion of "
         "the chord mode with the regressing and advancing lag modes, which a rigid blade "
         "cannot do. The first instability of all is earlier still, at "
-        f"{_fmt(base['elastic_boundary_kt'])} kt, a {base['elastic_boundary_mode']} mode: it is "
-        "a rotor-alone instability (it stays with the wing made rigid), the low-frequency "
-        "(omega_lag - Omega) cyclic lag mode of the undamped blade at sea-level dynamic "
-        "pressure.",
+        f"{_fmt(base['elastic_boundary_kt'])} kt, a {base['elastic_boundary_mode']} mode; the "
+        "rotor alone at that speed already has Re = "
+        f"{base['isolated_rotor']['cyclic']['max_real_part']:+.3f} 1/s in its cyclic "
+        f"{base['isolated_rotor']['cyclic']['type']} mode "
+        f"({base['isolated_rotor']['cyclic']['frequency_per_rev']:.2f}/rev): the "
+        "low-frequency (omega_lag - Omega) lag mode of the undamped blade at sea-level "
+        "dynamic pressure, not whirl flutter.",
         "* No blade structural damping is in these blades (the structural-damping input of "
         "the credible-optimum issue was not on main when this ran). Lag modes are the ones "
         "a few percent of structural damping stabilizes, so the boundary and the chord-mode "
@@ -286,14 +289,22 @@ def discussion(base, rows):
         f"* Extension-twist coupling (CUS ply sweep): the rigid model gives "
         f"{rigid_span[0]:.1f}-{rigid_span[1]:.1f} kt for every ply angle (it sees the blade "
         "only through mass and twist); the elastic model changes with the ply angle (table), "
-        "and where the first instability is below the swept range's start it is a mode of "
-        "the rotor itself: " + ("; ".join(f"{r['label']}: {r['elastic_boundary_mode']}"
-                                           for r in ply if r["elastic_boundary_kt"] is not None
-                                           and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
-                                 or "none") + ". So yes, strong "
-        "extension-twist coupling can destroy the stability margin that the rigid model "
-        "reports; the mechanism found here is mostly the blade's own modes rather than "
-        "classical whirl of the wing modes.",
+        "and where the first instability is below the swept range's start it is a blade "
+        "mode: " + ("; ".join(f"{r['label']}: {r['elastic_boundary_mode']}"
+                              for r in ply if r["elastic_boundary_kt"] is not None
+                              and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
+                    or "none") + ". The rotor-alone table says which of the boundaries the "
+        "rotor has by itself (Re > 0 there) and which need the wing (Re < 0 alone, e.g. the "
+        "collective flap of -20 deg, which couples with the hub's fore-aft motion). So yes: "
+        "strong extension-twist coupling changes the boundary by far more than the rigid "
+        "model can show, in both directions; without blade structural damping almost every "
+        "design, the baseline included, is below the requirement in this model, so the "
+        "question whether tailoring LOSES 360 kt can be answered only once that damping is "
+        "in (the elastic whirl speeds of the optima are listed beside the baseline's).",
+        "* Not answered here: the cost of keeping 360 kt as a constraint (the elastic model "
+        "is a post-check, not a linearized row of the sequential stability constraint), and "
+        "the two 73-variable designs, whose sea-level trim does not converge at 260 kt "
+        "(listed with the residual).",
         "* The 'wing modes' criterion names each mode by the larger kinetic-energy share "
         "(wing with the rotor, or the blades relative to the shaft); strongly coupled modes "
         "can change name along the sweep, so that column is a label on the same eigenvalues, "
