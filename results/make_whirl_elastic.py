@@ -303,8 +303,8 @@ def discussion(base, rows):
         "in (the elastic whirl speeds of the optima are listed beside the baseline's).",
         "* Not answered here: the cost of keeping 360 kt as a constraint (the elastic model "
         "is a post-check, not a linearized row of the sequential stability constraint), and "
-        "the two 73-variable designs, whose sea-level trim does not converge at 260 kt "
-        "(listed with the residual).",
+        "the designs whose sea-level whirl trim does not converge along the sweep (the "
+        "73-variable ones; listed with the airspeed and residual).",
         "* The 'wing modes' criterion names each mode by the larger kinetic-energy share "
         "(wing with the rotor, or the blades relative to the shaft); strongly coupled modes "
         "can change name along the sweep, so that column is a label on the same eigenvalues, "
