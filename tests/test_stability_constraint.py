@@ -20,6 +20,7 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
+from paper_model import MAIN_OVERRIDES
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
@@ -37,12 +38,14 @@ from rotornlp.stability.linearize import collective_bilinear
 from rotornlp.stability.multiblade import cyclic_bilinear
 
 PROBLEM = "problems/xv15.yaml"
+# the scenarios below (critical mode, rows needed) were written for the earlier problem file:
+# its 4-digit-envelope box and calibration, no tip loss (tests/paper_model.py)
 
 
 @pytest.fixture(scope="module")
 def constrained():
     """The ply-only SAND optimum, its post-check and the stability-constrained re-solve."""
-    problem = load_problem(PROBLEM, overrides=["design.study=ply"])
+    problem = load_problem(PROBLEM, overrides=MAIN_OVERRIDES + ["design.study=ply"])
     sand = SandProblem(problem, linear_design_rows=ROWS)
     w0, baseline = sand.start_from_analysis()
     first = sand.solve(w0)
@@ -173,7 +176,7 @@ def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
 
 # ---- frequency placement (constraints.frequency_placement) -----------------------------------
 def _placement_problem(margin=0.09, modes="[torsion 1]", conditions="[hover]"):
-    return load_problem(PROBLEM, overrides=[
+    return load_problem(PROBLEM, overrides=MAIN_OVERRIDES + [
         "design.study=ply", "constraints.frequency_placement.enforce=true",
         f"constraints.frequency_placement.margin_per_rev={margin}",
         f"constraints.frequency_placement.modes={modes}",
