@@ -184,7 +184,18 @@ constraints:
   alpha_075_max_deg: {hover: 10.0, cruise: 6.0}
   tsai_wu_max: 1.0                         # DATA: Tsai-Wu at the blade root (paper) <= 1
   tsai_wu_elements: root
-  stability: {enforce: false}              # paper: checked at the end (a post-check here)
+  stability:
+    enforce: false                         # paper: checked at the end (a post-check here)
+    # Structural damping of the perturbation equations (rotornlp.beam.model: Kelvin-Voigt,
+    # stiffness-proportional, [F; M] = S (strain + mu strain_rate), mu = 2 zeta / (2 pi f_ref)).
+    # ASSUMPTION: zeta = 1 % critical at f_ref = 9.417 Hz (1/rev of the 565-rpm hover): a mode
+    # whose stiffness is elastic gets zeta = 1 % x f / f_ref (the lag modes at 1.2-1.3/rev about
+    # 1.2 % on their elastic part, centrifugal stiffness undamped); the order of the 0.5-2 %
+    # critical usually assumed for composite blade structure in rotor stability analyses (e.g.
+    # Johnson, Rotorcraft Aeromechanics, Cambridge 2013); not a measurement of this blade. The
+    # paper's model has none: damping_ratio: 0 reproduces it (the post-check reports the real
+    # parts with and without this damping).
+    structural_damping: {damping_ratio: 0.01, reference_frequency_hz: 9.417}
   # Frequency placement (the paper's open problem: "frequencies near integer multiples of the
   # rotor speed"). ASSUMPTION: margin 0.1/rev, the first cantilever (collective) flap, lag and
   # torsion modes in both conditions; reported in the stability post-check, enforced (with

@@ -223,7 +223,8 @@ class BladeModel:
             compliances.append(comp)
             masses.append(mass_all[:, 6 * i: 6 * i + 6])
         mu = ca.reshape(mu_row, n, 1)
-        structure = BladeStructure(twist=design.twist, compliances=compliances, masses=masses)
+        structure = BladeStructure(twist=design.twist, compliances=compliances, masses=masses,
+                                   damping=self.problem.constraints.structural_damping)
         if not isinstance(mu, (ca.SX, ca.MX)):
             mu = np.array(mu).ravel()
         return BladeProperties(

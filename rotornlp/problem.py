@@ -199,7 +199,9 @@ SCHEMA: dict = {
         "alpha_075_max_deg": {"*": LEAF},
         "tsai_wu_max": LEAF,
         "tsai_wu_elements": LEAF,
-        "stability": {"enforce": LEAF, "max_real_part": LEAF},
+        "stability": {"enforce": LEAF, "max_real_part": LEAF,
+                      "structural_damping": {"damping_ratio": LEAF,
+                                             "reference_frequency_hz": LEAF}},
         "frequency_placement": {"enforce": LEAF, "margin_per_rev": LEAF, "modes": LEAF,
                                 "conditions": LEAF},
         "shaft_torque_max_N_m": LEAF,  # a number (every condition) or {condition: N m}
@@ -683,8 +685,12 @@ class Constraints:
     thin_wall_ratio_max (t_h/H and t_v/W, see geometry.thin_wall_ratios); box_inside_airfoil
     with skin ``box_clearance`` (m); alpha_075_max: condition -> angle of attack limit at 0.75R
     (rad); tsai_wu_max at ``tsai_wu_elements`` (element indices); stability enforced with all
-    eigenvalue real parts <= stability_max_real_part (1/s); shaft_torque_max: condition ->
-    rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor, rotornlp.rotor);
+    eigenvalue real parts <= stability_max_real_part (1/s); structural_damping: the
+    stiffness-proportional coefficient mu (s) of the perturbation equations, mu = 2 zeta /
+    (2 pi f_ref) from constraints.stability.structural_damping {damping_ratio zeta,
+    reference_frequency_hz f_ref} (rotornlp.beam.model; 0 = undamped); shaft_torque_max:
+    condition -> rotor shaft torque limit (N m, the torque Q_r absorbed by the rotor,
+    rotornlp.rotor);
     tip_mach_max: condition -> limit on the helical tip Mach sqrt((Omega R)^2 + V^2)/a.
     """
 
@@ -701,6 +707,9 @@ class Constraints:
     shaft_torque_max: Mapping[str, float] = field(default_factory=dict)  # N m per condition
     tip_mach_max: Mapping[str, float] = field(default_factory=dict)  # helical, per condition
     frequency_placement: FrequencyPlacement | None = None  # rotornlp.stability.constraint
+    structural_damping: float = 0.0  # s, stiffness-proportional (rotornlp.beam.model)
+    structural_damping_ratio: float = 0.0  # zeta at structural_damping_frequency_hz
+    structural_damping_frequency_hz: float | None = None
 
 
 @dataclass(frozen=True)
@@ -1602,12 +1611,17 @@ def _validate(doc: dict, source: str | None) -> Problem:
             alpha_max[c] = limit * DEGREE
     tsai_wu_elements = _element_indices(k, "tsai_wu_elements", n)
     raw_stab = k.value.get("stability") if isinstance(k.value, dict) else None
+    damping_ratio, damping_hz = 0.0, None
     if isinstance(raw_stab, bool) or raw_stab is None:
         stab_enforce, stab_real = bool(raw_stab), 0.0
     else:
         st = k.mapping("stability")
         stab_enforce = st.boolean("enforce", required=False, default=False)
         stab_real = st.number("max_real_part", required=False, default=0.0, le=0.0)
+        sd = st.mapping("structural_damping", required=False)
+        if sd.has("damping_ratio") or sd.has("reference_frequency_hz"):
+            damping_ratio = sd.number("damping_ratio", ge=0.0, lt=1.0)
+            damping_hz = sd.number("reference_frequency_hz", gt=0.0, unit="Hz")
     # rotor speed study: shaft torque limit (one number for every condition, or per
     # condition) and helical tip Mach limits per condition
     raw_torque = k.value.get("shaft_torque_max_N_m") if isinstance(k.value, dict) else None
@@ -1639,6 +1653,10 @@ def _validate(doc: dict, source: str | None) -> Problem:
         shaft_torque_max=torque_max,
         tip_mach_max=tip_mach_max,
         frequency_placement=_frequency_placement(k, names),
+        structural_damping=(2 * damping_ratio / (2 * np.pi * damping_hz)
+                            if damping_hz else 0.0),
+        structural_damping_ratio=damping_ratio,
+        structural_damping_frequency_hz=damping_hz,
     )
     if section_model == "thin_wall":
         limit = 0.1 if thin_max is None else thin_max

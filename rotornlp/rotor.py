@@ -117,11 +117,14 @@ class BladeStructure:
 
     twist: (N,) built-in twist of each element relative to the collective reference, rad.
     compliances, masses: N 6x6 matrices (see rotornlp.beam.model.BeamProperties).
+    damping: stiffness-proportional structural damping coefficient mu (s) of the dynamic
+        residual (rotornlp.beam.model; constraints.stability.structural_damping), 0 = none.
     """
 
     twist: object
     compliances: list
     masses: list
+    damping: float = 0.0
 
 
 @dataclass
@@ -213,6 +216,7 @@ class ConditionModel:
             midpoints=np.outer(axis, g.element_centres),
             compliances=structure.compliances,
             masses=structure.masses,
+            damping=structure.damping,
         )
 
     # ---- aerodynamics --------------------------------------------------------------------

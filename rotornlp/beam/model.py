@@ -27,6 +27,14 @@ Residuals (18 N + 6):
   consistently with the linear test functions of eq. 9.
 * compatibility per element (6): u_r - u_l = L (C^{aB}(e1 + gamma) - C^{ab} e1),
   theta_r - theta_l = L Q^-1(theta_bar) C^{ab} kappa, with [gamma; kappa] = compliance [F; M];
+  with structural damping (Kelvin-Voigt, stiffness-proportional, coefficient mu in s): the
+  section loads are [F; M] + mu d/dt [F; M], the elastic part [F; M] = S [gamma; kappa]
+  (S = compliance^-1) plus the viscous part mu S d/dt [gamma; kappa] (intrinsic B-frame
+  components); F_a, M_a in the equilibrium rows (and in the arm term) are those total loads,
+  the compatibility rows keep the elastic ones. A mode whose stiffness is elastic, at
+  frequency w, gets the damping ratio zeta = mu w / 2 (m s^2 + mu k s + k = 0); centrifugal
+  stiffness is undamped. mu = 0 (the default) is the undamped beam of the paper; the term acts
+  only through the rates, so every steady state is unchanged;
 * velocity per element (6): V = C^{Ba}(v_a + omega_a x u_bar + u_bar_dot),
   Omega = C^{Ba} omega_a + C^{ba} Q(theta_bar) theta_bar_dot, with v_a = v_frame + omega_a x r0
   the velocity of the undeformed reference line (r0 the element midpoint, v_frame = V a3 in
@@ -53,7 +61,7 @@ ROOT_CONDITIONS = {
     "free": (False, False, False, False, False, False),
 }
 
-_N_ELEMENT_PARAMS = 1 + 9 + 3 + 36 + 36  # L, C^{ab}, r0 midpoint, compliance, mass matrix
+_N_ELEMENT_PARAMS = 1 + 9 + 3 + 36 + 36 + 1  # L, C^{ab}, r0 midpoint, compliance, mass, mu
 
 
 def _rotation_transpose_jacobian() -> ca.Function:
@@ -72,6 +80,7 @@ def _element_function() -> ca.Function:
     ud_l, thd_l, ud_r, thd_r = sym("ud_l", 3), sym("thd_l", 3), sym("ud_r", 3), sym("thd_r", 3)
     force, moment, vel, angvel = sym("F", 3), sym("M", 3), sym("V", 3), sym("W", 3)
     vel_dot, angvel_dot = sym("Vd", 3), sym("Wd", 3)
+    force_dot, moment_dot = sym("Fd", 3), sym("Md", 3)
     params = sym("p", _N_ELEMENT_PARAMS)
     omega_a, v_frame = sym("omega_a", 3), sym("v_frame", 3)
     f_left, f_right, m_left, m_right = sym("fl", 3), sym("fr", 3), sym("ml", 3), sym("mr", 3)
@@ -81,6 +90,7 @@ def _element_function() -> ca.Function:
     r_mid = params[10:13]
     compliance = ca.reshape(params[13:49], 6, 6)
     mass = ca.reshape(params[49:85], 6, 6)
+    damping = params[85]
 
     theta = (th_l + th_r) / 2
     theta_dot = (thd_l + thd_r) / 2
@@ -112,8 +122,8 @@ def _element_function() -> ca.Function:
         + c_aB @ ca.cross(vel, lin_mom)
     )
 
-    force_a = c_aB @ force
-    moment_a = c_aB @ moment
+    force_a = c_aB @ (force + damping * force_dot)  # elastic + viscous section loads
+    moment_a = c_aB @ (moment + damping * moment_dot)
     tangent_a = c_aB @ (e1 + gamma)
     arm_moment = length / 2 * ca.cross(tangent_a, force_a)
 
@@ -135,13 +145,15 @@ def _element_function() -> ca.Function:
         angvel - c_Ba @ omega_a - c_ab.T @ (rate_matrix(theta) @ theta_dot),
     )
     inputs = [u_l, th_l, u_r, th_r, ud_l, thd_l, ud_r, thd_r, force, moment, vel, angvel,
-              vel_dot, angvel_dot, params, omega_a, v_frame, f_left, f_right, m_left, m_right]
+              vel_dot, angvel_dot, force_dot, moment_dot, params, omega_a, v_frame, f_left,
+              f_right, m_left, m_right]
     return ca.Function(
         "beam_element",
         inputs,
         [eq_left, eq_right, compat, velocity],
         ["u_l", "th_l", "u_r", "th_r", "ud_l", "thd_l", "ud_r", "thd_r", "F", "M", "V", "W",
-         "Vd", "Wd", "p", "omega_a", "v_frame", "f_left", "f_right", "m_left", "m_right"],
+         "Vd", "Wd", "Fd", "Md", "p", "omega_a", "v_frame", "f_left", "f_right", "m_left",
+         "m_right"],
         ["eq_left", "eq_right", "compat", "velocity"],
     )
 
@@ -160,6 +172,8 @@ class BeamProperties:
     compliances: N 6x6 flexibility matrices, [gamma; kappa] = C [F; M] (shear-rigid
         sections have zero shear rows/columns).
     masses: N 6x6 section mass matrices, [P; H] = M [V; Omega] (paper eq. 3).
+    damping: stiffness-proportional structural damping coefficient mu, s (module docstring;
+        0 = undamped).
     """
 
     lengths: object
@@ -167,13 +181,14 @@ class BeamProperties:
     midpoints: object
     compliances: list
     masses: list
+    damping: float = 0.0
 
     @property
     def n_elements(self) -> int:
         return len(self.orientations)
 
     def parameter_matrix(self):
-        """The (85, N) matrix of element parameters fed to the mapped element residual."""
+        """The (86, N) matrix of element parameters fed to the mapped element residual."""
         cols = []
         for i in range(self.n_elements):
             cols.append(
@@ -183,6 +198,7 @@ class BeamProperties:
                     self.midpoints[:, i],
                     ca.reshape(self.compliances[i], 36, 1),
                     ca.reshape(self.masses[i], 36, 1),
+                    self.damping,
                 )
             )
         return ca.horzcat(*cols)
@@ -306,7 +322,7 @@ class Beam:
         out = self._element_map(
             s["u"][:, :-1], s["theta"][:, :-1], s["u"][:, 1:], s["theta"][:, 1:],
             sd["u"][:, :-1], sd["theta"][:, :-1], sd["u"][:, 1:], sd["theta"][:, 1:],
-            s["F"], s["M"], s["V"], s["Omega"], sd["V"], sd["Omega"],
+            s["F"], s["M"], s["V"], s["Omega"], sd["V"], sd["Omega"], sd["F"], sd["M"],
             props.parameter_matrix(), omega, vframe,
             or_zero(loads.f_left, n), or_zero(loads.f_right, n),
             or_zero(loads.m_left, n), or_zero(loads.m_right, n),

@@ -16,6 +16,8 @@ the rotating frame (the paper's multiblade form; fixed-frame frequencies are |im
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from rotornlp.stability.fan import fan_diagram
@@ -96,14 +98,48 @@ def _with_placement(mode_list):
     return mode_list
 
 
-def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=None):
+def _compact(mode, system_name):
+    return {"system": system_name, "real": mode["real"], "imag": mode["imag"],
+            "frequency_per_rev": mode["frequency_per_rev"], "type": mode["type"],
+            "nodes": mode.get("nodes"), "resolved": mode.get("resolved", True)}
+
+
+def _spectrum_summary(systems_modes) -> dict:
+    """Verdict quantities over EVERY finite eigenvalue of the systems
+    [(name, LinearSystem, listed modes)]: the largest real part, and the modes the mesh
+    does not resolve (linearize.resolution), listed and counted (they count in the verdict)."""
+    unresolved, largest = [], -np.inf
+    for system_name, system, listed in systems_modes:
+        largest = max(largest, system.info["max_real_part_all"])
+        unresolved += [_compact(m, system_name) for m in listed if not m["resolved"]]
+        unresolved += [{"system": system_name, **m} for m in system.info["above_limit"]
+                       if not m["resolved"]]
+    unresolved.sort(key=lambda m: -m["real"])
+    return {"max_real_part": float(largest), "unresolved": {
+        "count": len(unresolved),
+        "max_real_part": max((m["real"] for m in unresolved), default=None),
+        "criterion": "more than n_elements/4 sign changes of the dominant motion "
+                     "(rotornlp.stability.linearize.resolution); counted in the verdict",
+        "modes": unresolved}}
+
+
+def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=None,
+                         undamped=True):
     """Collective and cyclic modes of one converged condition (see module docstring).
     ``systems``: an optional dict that receives {(name, 'collective' | 'cyclic'):
-    (LinearSystem, modes with shapes and eigenvectors)} (rotornlp.stability.constraint)."""
+    (LinearSystem, modes with shapes and eigenvectors)} (rotornlp.stability.constraint).
+
+    "max_real_part" is the largest real part of EVERY finite eigenvalue of both systems (the
+    listed modes up to max_per_rev and the rest, "spectrum_above_limit"); "unresolved" flags
+    the modes the element mesh does not resolve (they still count). With structural damping
+    (BladeStructure.damping > 0) and ``undamped``, "without_structural_damping" gives the
+    same verdict quantities and the least-damped modes of the undamped perturbation
+    equations (the paper's model)."""
     cm = model.conditions[name]
     mass = float(blade_props.blade_mass)
-    coll = collective_system(cm, z, blade_props.structure, mass)
-    cyc = cyclic_system(cm, z, blade_props.structure, mass)
+    structure = blade_props.structure
+    coll = collective_system(cm, z, structure, mass)
+    cyc = cyclic_system(cm, z, structure, mass)
     coll_full = modes(coll, max_per_rev, include_shapes=systems is not None)
     cyc_full = modes(cyc, max_per_rev, include_shapes=systems is not None)
     if systems is not None:
@@ -111,13 +147,35 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
         systems[(name, "cyclic")] = (cyc, cyc_full)
     coll_modes = _with_placement(public(coll_full))
     cyc_modes = _with_placement(public(cyc_full))
-    real = max([m["real"] for m in coll_modes + cyc_modes], default=0.0)
-    return {"collective": coll_modes, "cyclic": cyc_modes, "max_real_part": real,
-            "hub_moment_a2_Nm": cyc.info["hub_moment_a2_Nm"],
-            "spectrum_above_limit": {"collective": {k: coll.info[k] for k in (
-                "modes_above_limit", "max_relative_real_part_above_limit")},
-                "cyclic": {k: cyc.info[k] for k in (
-                "modes_above_limit", "max_relative_real_part_above_limit")}}}
+    summary = _spectrum_summary([("collective", coll, coll_modes), ("cyclic", cyc, cyc_modes)])
+    out = {"collective": coll_modes, "cyclic": cyc_modes,
+           "max_real_part": summary["max_real_part"],
+           "max_real_part_listed": max([m["real"] for m in coll_modes + cyc_modes],
+                                       default=0.0),
+           "unresolved": summary["unresolved"],
+           "hub_moment_a2_Nm": cyc.info["hub_moment_a2_Nm"],
+           "spectrum_above_limit": {"collective": {k: coll.info[k] for k in (
+               "modes_above_limit", "max_real_part_above_limit",
+               "max_relative_real_part_above_limit")},
+               "cyclic": {k: cyc.info[k] for k in (
+               "modes_above_limit", "max_real_part_above_limit",
+               "max_relative_real_part_above_limit")}}}
+    if undamped and float(structure.damping) > 0:
+        bare = dataclasses.replace(structure, damping=0.0)
+        pairs = []
+        for label, build in (("collective", collective_system), ("cyclic", cyclic_system)):
+            system = build(cm, z, bare, mass)
+            pairs.append((label, system, modes(system, max_per_rev)))
+        bare_summary = _spectrum_summary(pairs)
+        listed = [_compact(m, label) for label, _, ms in pairs for m in ms]
+        out["without_structural_damping"] = {
+            "max_real_part": bare_summary["max_real_part"],
+            "max_real_part_listed": max((m["real"] for m in listed), default=0.0),
+            "max_real_part_resolved": max((m["real"] for m in listed if m["resolved"]),
+                                          default=0.0),
+            "least_damped": sorted(listed, key=lambda m: -m["real"])[:4],
+            "unresolved_count": bare_summary["unresolved"]["count"]}
+    return out
 
 
 def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
@@ -151,8 +209,11 @@ def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
 def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
                     max_per_rev=8.0, systems=None) -> dict:
     """The ``"stability"`` dict of result.json for a design (default: the baseline); solves
-    the analysis if none is given. stable: every listed eigenvalue has a real part <=
-    constraints.stability.max_real_part and the flutter speed meets the requirement.
+    the analysis if none is given. stable: EVERY finite eigenvalue (listed or above
+    max_per_rev, resolved by the mesh or not) has a real part <=
+    constraints.stability.max_real_part and the flutter speed meets the requirement;
+    "stable_without_structural_damping" the same verdict for the perturbation equations
+    without constraints.stability.structural_damping.
     ``systems``: see :func:`isolated_rotor_modes`."""
     from rotornlp.analysis import solve_analysis
     from rotornlp.blade import baseline_design
@@ -167,16 +228,27 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
     limit = problem.constraints.stability_max_real_part
     out = {}
     stable = True
+    stable_bare = True
     for name in model.conditions:
         entry = isolated_rotor_modes(model, name, analysis.conditions[name].z, blade_props,
                                      max_per_rev, systems)
         stable = stable and entry["max_real_part"] <= limit
+        bare = entry.get("without_structural_damping", entry)
+        stable_bare = stable_bare and bare["max_real_part"] <= limit
         out[name] = entry
     if whirl:
         out["whirl_flutter"] = whirl_flutter_check(problem, blade_props, design, analysis)
         stable = stable and out["whirl_flutter"]["stable"]
+        stable_bare = stable_bare and out["whirl_flutter"]["stable"]
     out["stable"] = bool(stable)
     out["max_real_part_limit"] = limit
+    c = problem.constraints
+    out["structural_damping"] = {
+        "coefficient_s": float(c.structural_damping), "damping_ratio": c.structural_damping_ratio,
+        "reference_frequency_hz": c.structural_damping_frequency_hz,
+        "model": "stiffness-proportional (Kelvin-Voigt) on the beam's section loads, "
+                 "rotornlp.beam.model; constraints.stability.structural_damping"}
+    out["stable_without_structural_damping"] = bool(stable_bare)
     placement = frequency_placement_report(problem, out)
     if placement is not None:
         out["frequency_placement"] = placement

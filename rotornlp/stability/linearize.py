@@ -45,7 +45,7 @@ import casadi as ca
 import numpy as np
 
 from rotornlp.aero.inflow import PetersHe
-from rotornlp.beam.analysis import classify_mode, eigenvalues
+from rotornlp.beam.analysis import eigenvalues
 from rotornlp.beam.kinematics import blade_section_orientation
 from rotornlp.newton import NewtonSolver
 from rotornlp.rotor import BladeStructure, ConditionModel, RotorGeometry
@@ -73,6 +73,7 @@ class LinearSystem:
     frame: str = "rotating"
     info: dict = field(default_factory=dict)
     rows: np.ndarray | None = None  # row scales (A_scaled = A_unscaled * scale / rows)
+    cache: dict = field(default_factory=dict, repr=False)  # point-motion maps (_point_maps)
 
 
 def _numeric(value) -> np.ndarray:
@@ -194,7 +195,7 @@ def gimbal_structure(structure: BladeStructure) -> BladeStructure:
         twist_ext = np.concatenate([[twist[0]], twist])
     zero = ca.DM.zeros(6, 6)
     return BladeStructure(twist=twist_ext, compliances=[zero] + list(structure.compliances),
-                          masses=[zero] + list(structure.masses))
+                          masses=[zero] + list(structure.masses), damping=structure.damping)
 
 
 def gimbal_state(cm: ConditionModel, cm_gimbal: ConditionModel, z, structure: BladeStructure):
@@ -259,36 +260,111 @@ def solve_steady_condition(cm: ConditionModel, structure: BladeStructure, blade_
 
 # ---------------------------------------------------------------------------------------------
 # eigenvalues and modes
-def _point_amplitudes(beam, vector, radius):
-    parts = [beam.unpack(ca.DM(np.real(vector))), beam.unpack(ca.DM(np.imag(vector)))]
-    amp = 0.0
-    for p in parts:
-        u = np.array(p["u"]) / radius
-        th = np.array(p["theta"])
-        amp = max(amp, float(np.max(np.abs(u))), float(np.max(np.abs(th))))
-    return amp
+def _point_maps(system: LinearSystem, beam, props):
+    """(index, rotation) of a beam block, built once per system: index (N+1, 6) positions of
+    the point motions [u; theta] (frame a) in the block's part of the vector, -1 where the
+    root component is prescribed (zero); rotation (N+1, 3, 3) the C^{ab} of the element next
+    to each point (the frame of rotornlp.beam.analysis.classify_mode)."""
+    key = (id(beam), id(props))
+    if key not in system.cache:
+        index = np.full((beam.n_points, 6), -1, dtype=int)
+        index[0] = [-1 if beam.root_prescribed[k] else k for k in range(6)]
+        index[1:] = 6 + np.arange(6 * beam.n_elements).reshape(beam.n_elements, 6)
+        rotation = np.array([np.asarray(ca.DM(props.orientations[min(j, beam.n_elements - 1)]))
+                             for j in range(beam.n_points)])
+        system.cache[key] = (index, rotation)
+    return system.cache[key]
 
 
-def classify(system: LinearSystem, vector: np.ndarray) -> str:
-    """Mode type of an (unscaled) eigenvector: 'inflow' when the largest inflow state exceeds
-    the largest point displacement / R and rotation (rad) of the blade coordinates (both are
-    angle-like: lambda is a velocity ratio); otherwise flap / lag / torsion / axial from the
-    dominant point motion (rotornlp.beam.analysis.classify_mode, torsion weighted by 0.1 L)."""
+def _point_motion(system: LinearSystem, beam, props, part: np.ndarray):
+    """(u, theta) of the points, frame a, (N+1, 3) complex each."""
+    index, _ = _point_maps(system, beam, props)
+    padded = np.concatenate([np.asarray(part, dtype=complex), [0.0]])
+    motion = padded[index]
+    return motion[:, :3], motion[:, 3:]
+
+
+def _dominant_block(system: LinearSystem, vector: np.ndarray):
+    """(beam amplitude, inflow amplitude, (amplitude, part, (Beam, props)) of the beam block
+    with the largest point motion or None); amplitude = max |u|/R, |theta| of the real and
+    imaginary parts (frame a)."""
     beam_amp, inflow_amp, best = 0.0, 0.0, None
     for kind, sl, extra in system.blocks:
         part = vector[sl]
         if kind == "inflow":
             inflow_amp = max(inflow_amp, float(np.max(np.abs(part))) if part.size else 0.0)
         else:
-            amp = _point_amplitudes(extra[0], part, system.radius)
+            u, th = _point_motion(system, extra[0], extra[1], part)
+            amp = max(float(np.max(np.abs(np.concatenate([u.real, u.imag]))) / system.radius),
+                      float(np.max(np.abs(np.concatenate([th.real, th.imag])))))
             if best is None or amp > best[0]:
                 best = (amp, part, extra)
             beam_amp = max(beam_amp, amp)
+    return beam_amp, inflow_amp, best
+
+
+def _section_motion(system: LinearSystem, best):
+    """(u_b, theta_b) (N+1, 3) complex: the dominant block's point motion in frame b."""
+    _, part, (beam, props) = best
+    u, th = _point_motion(system, beam, props, part)
+    _, rotation = _point_maps(system, beam, props)
+    return (np.einsum("jik,ji->jk", rotation, u), np.einsum("jik,ji->jk", rotation, th))
+
+
+def classify(system: LinearSystem, vector: np.ndarray) -> str:
+    """Mode type of an (unscaled) eigenvector: 'inflow' when the largest inflow state exceeds
+    the largest point displacement / R and rotation (rad) of the blade coordinates (both are
+    angle-like: lambda is a velocity ratio); otherwise flap / lag / torsion / axial from the
+    dominant point motion: the largest of sum |u.b3|^2, |u.b2|^2, |u.b1|^2, |0.1 L theta.b1|^2
+    over the points (the rule of rotornlp.beam.analysis.classify_mode, vectorized)."""
+    beam_amp, inflow_amp, best = _dominant_block(system, vector)
     if best is None or inflow_amp > beam_amp:
         return "inflow"
-    beam, props = best[2]
+    props = best[2][1]
     length = float(np.sum(np.asarray(ca.DM(props.lengths))))
-    return classify_mode(beam, props, best[1], 0.1 * length)
+    u_b, th_b = _section_motion(system, best)
+    score = [np.sum(np.abs(u_b[:, 2]) ** 2), np.sum(np.abs(u_b[:, 1]) ** 2),
+             np.sum(np.abs(u_b[:, 0]) ** 2), np.sum(np.abs(0.1 * length * th_b[:, 0]) ** 2)]
+    return ("flap", "lag", "axial", "torsion")[int(np.argmax(score))]
+
+
+#: a beam mode is resolved by the mesh if its dominant point motion changes sign at most
+#: n_elements / ELEMENTS_PER_HALF_WAVE times along the blade (see :func:`resolution`)
+ELEMENTS_PER_HALF_WAVE = 4
+
+
+def sign_changes(system: LinearSystem, vector: np.ndarray, mode_type: str) -> int | None:
+    """Sign changes along the points (root to tip) of the mode's dominant component in the
+    section frame b (flap u.b3, lag u.b2, axial u.b1, torsion theta.b1) of the beam block
+    with the largest motion; the complex vector is first rotated so that its largest entry
+    of that component is real. Points below 1 % of the largest |value| are skipped (a node
+    at a point is not counted twice). None for inflow modes."""
+    if mode_type == "inflow":
+        return None
+    _, _, best = _dominant_block(system, vector)
+    u_b, th_b = _section_motion(system, best)
+    values = {"flap": u_b[:, 2], "lag": u_b[:, 1], "axial": u_b[:, 0],
+              "torsion": th_b[:, 0]}[mode_type]
+    if not np.any(np.abs(values) > 0):
+        return 0
+    values = np.real(values * np.exp(-1j * np.angle(values[np.argmax(np.abs(values))])))
+    significant = values[np.abs(values) > 1e-2 * np.max(np.abs(values))]
+    return int(np.sum(np.signbit(significant[1:]) != np.signbit(significant[:-1])))
+
+
+def resolution(system: LinearSystem, vector: np.ndarray, mode_type: str) -> dict:
+    """Whether the element mesh resolves the mode (criterion, stated and tested): a beam mode
+    with k sign changes (nodes) of its dominant motion has about k + 1/2 half-waves on the
+    blade; with at least ELEMENTS_PER_HALF_WAVE = 4 elements per half-wave the second-order
+    mixed elements give a frequency error of order (pi/4)^2/24 ~ 3 % for a uniform beam,
+    fewer elements and the mode's frequency and damping are artefacts of the mesh. So a mode
+    is 'resolved' if k <= n_elements / 4 (3 nodes for the 12-element blade). Inflow modes
+    are not assessed (their truncation is the Peters-He state count, not the mesh)."""
+    nodes = sign_changes(system, vector, mode_type)
+    if nodes is None:
+        return {"nodes": None, "resolved": True}
+    n_elements = max(extra[0].n_elements for kind, _, extra in system.blocks if kind == "beam")
+    return {"nodes": nodes, "resolved": bool(nodes <= n_elements / ELEMENTS_PER_HALF_WAVE)}
 
 
 def _shape(system: LinearSystem, vector: np.ndarray) -> np.ndarray:
@@ -313,28 +389,35 @@ def modes(system: LinearSystem, max_per_rev: float = 8.0, include_shapes: bool =
     """Eigenvalues of the system with |lambda| <= max_per_rev * Omega, sorted by frequency.
     Complex pairs once (imag >= 0).
 
-    Above the limit are the stiff axial/torsion modes of the element mesh (hundreds to
-    thousands of per-rev) whose real parts are at the level of the eigensolver's round-off
-    (|Re|/|lambda| ~ 1e-7 observed, of either sign); they are not listed, and
-    ``system.info`` records how many there were and their largest Re/|lambda|.
+    Every finite eigenvalue counts in the stability verdict: the ones above the listing
+    limit (the stiff axial/torsion modes of the element mesh, hundreds to thousands of
+    per-rev) are summarized in ``system.info``: "modes_above_limit" (count),
+    "max_real_part_above_limit" (1/s), "max_relative_real_part_above_limit" (Re/|lambda|;
+    without structural damping ~1e-7 of either sign, the eigensolver's round-off of neutral
+    modes) and "above_limit" (each: real, imag, frequency_per_rev, type, nodes, resolved).
+    Every mode carries "nodes" and "resolved" (:func:`resolution`); "max_real_part_all" is the
+    largest real part of the whole finite spectrum.
 
     Each mode: {"real", "imag" (1/s, rad/s), "frequency_hz", "frequency_per_rev",
-    "damping_ratio" (-real/|lambda|), "type", "frame"}; with include_shapes also "shape"
-    (for :func:`track_modes`) and "vector" (unscaled right eigenvector)."""
+    "damping_ratio" (-real/|lambda|), "type", "frame", "nodes", "resolved"}; with
+    include_shapes also "shape" (for :func:`track_modes`) and "vector" (unscaled right
+    eigenvector)."""
     lam, vecs = eigenvalues(system.A, system.B)
     vecs = vecs * system.scale[:, None]
     omega = system.omega
-    out = []
+    out, above = [], []
     high = np.abs(lam) > max_per_rev * omega
-    system.info["modes_above_limit"] = int(np.sum(high))
-    system.info["max_relative_real_part_above_limit"] = (
-        float(np.max(lam.real[high] / np.abs(lam[high]))) if np.any(high) else 0.0)
     order = np.argsort(np.abs(lam.imag) + 1e-6 * np.abs(lam.real))
     for k in order:
         value = lam[k]
         if value.imag < -1e-9 * max(1.0, abs(value)):
             continue
+        mode_type = classify(system, vecs[:, k])
+        resolved = resolution(system, vecs[:, k], mode_type)
         if high[k]:
+            above.append({"real": float(value.real), "imag": float(abs(value.imag)),
+                          "frequency_per_rev": float(abs(value.imag) / omega),
+                          "type": mode_type, **resolved})
             continue
         magnitude = abs(value)
         mode = {
@@ -343,13 +426,20 @@ def modes(system: LinearSystem, max_per_rev: float = 8.0, include_shapes: bool =
             "frequency_hz": float(abs(value.imag) / (2 * np.pi)),
             "frequency_per_rev": float(abs(value.imag) / omega),
             "damping_ratio": float(-value.real / magnitude) if magnitude > 0 else 0.0,
-            "type": classify(system, vecs[:, k]),
+            "type": mode_type,
             "frame": system.frame,
+            **resolved,
         }
         if include_shapes:
             mode["shape"] = _shape(system, vecs[:, k])
             mode["vector"] = vecs[:, k]
         out.append(mode)
+    system.info["modes_above_limit"] = len(above)
+    system.info["max_real_part_above_limit"] = max((m["real"] for m in above), default=None)
+    system.info["max_relative_real_part_above_limit"] = (
+        float(np.max(lam.real[high] / np.abs(lam[high]))) if np.any(high) else 0.0)
+    system.info["above_limit"] = above
+    system.info["max_real_part_all"] = float(np.max(lam.real)) if lam.size else 0.0
     return out
 
 
