@@ -94,6 +94,14 @@ def test_zero_damping_reproduces_the_undamped_eigenvalues(baseline_checks):
     # the undamped baseline is the defect of issue 14: hover cyclic lag at +0.0019 1/s
     assert bare["hover"]["max_real_part_listed"] == pytest.approx(0.00187, abs=5e-5)
     assert not bare["stable"]
+    # the verdict covers the whole spectrum: undamped, the stiff modes above 8/rev are
+    # neutral to the eigensolver's accuracy (|Re|/|lambda| <= 1e-6, either sign), taken as 0
+    for condition in ("hover", "cruise"):
+        above = bare[condition]["spectrum_above_limit"]
+        assert above["cyclic"]["numerically_neutral"] > 0
+        assert abs(above["cyclic"]["max_relative_real_part_above_limit"]) <= 1e-6
+    assert bare["hover"]["max_real_part"] == bare["hover"]["max_real_part_listed"]
+    assert bare["cruise"]["max_real_part"] == 0.0  # listed modes all damped, the rest neutral
 
 
 def test_default_damping_makes_the_baseline_stable_in_both_conditions(baseline_checks):

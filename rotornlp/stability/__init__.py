@@ -130,7 +130,8 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
     (LinearSystem, modes with shapes and eigenvectors)} (rotornlp.stability.constraint).
 
     "max_real_part" is the largest real part of EVERY finite eigenvalue of both systems (the
-    listed modes up to max_per_rev and the rest, "spectrum_above_limit"); "unresolved" flags
+    listed modes up to max_per_rev and the rest, "spectrum_above_limit"; a numerically
+    neutral one, |Re| <= linearize.NEUTRAL_RELATIVE |lambda|, as 0); "unresolved" flags
     the modes the element mesh does not resolve (they still count). With structural damping
     (BladeStructure.damping > 0) and ``undamped``, "without_structural_damping" gives the
     same verdict quantities and the least-damped modes of the undamped perturbation
@@ -156,10 +157,10 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
            "hub_moment_a2_Nm": cyc.info["hub_moment_a2_Nm"],
            "spectrum_above_limit": {"collective": {k: coll.info[k] for k in (
                "modes_above_limit", "max_real_part_above_limit",
-               "max_relative_real_part_above_limit")},
+               "max_relative_real_part_above_limit", "numerically_neutral")},
                "cyclic": {k: cyc.info[k] for k in (
                "modes_above_limit", "max_real_part_above_limit",
-               "max_relative_real_part_above_limit")}}}
+               "max_relative_real_part_above_limit", "numerically_neutral")}}}
     if undamped and float(structure.damping) > 0:
         bare = dataclasses.replace(structure, damping=0.0)
         pairs = []
@@ -207,13 +208,14 @@ def whirl_flutter_check(problem, blade_props, design, analysis, data=None):
 
 
 def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
-                    max_per_rev=8.0, systems=None) -> dict:
+                    max_per_rev=8.0, systems=None, undamped=True) -> dict:
     """The ``"stability"`` dict of result.json for a design (default: the baseline); solves
     the analysis if none is given. stable: EVERY finite eigenvalue (listed or above
     max_per_rev, resolved by the mesh or not) has a real part <=
     constraints.stability.max_real_part and the flutter speed meets the requirement;
     "stable_without_structural_damping" the same verdict for the perturbation equations
-    without constraints.stability.structural_damping.
+    without constraints.stability.structural_damping (computed when ``undamped`` and the
+    damping is not 0; else it equals "stable").
     ``systems``: see :func:`isolated_rotor_modes`."""
     from rotornlp.analysis import solve_analysis
     from rotornlp.blade import baseline_design
@@ -231,7 +233,7 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
     stable_bare = True
     for name in model.conditions:
         entry = isolated_rotor_modes(model, name, analysis.conditions[name].z, blade_props,
-                                     max_per_rev, systems)
+                                     max_per_rev, systems, undamped)
         stable = stable and entry["max_real_part"] <= limit
         bare = entry.get("without_structural_damping", entry)
         stable_bare = stable_bare and bare["max_real_part"] <= limit

@@ -385,6 +385,15 @@ def _shape(system: LinearSystem, vector: np.ndarray) -> np.ndarray:
     return v / norm if norm > 0 else v
 
 
+#: |Re lambda| <= NEUTRAL_RELATIVE |lambda|: numerically neutral (the verdict takes Re = 0). The
+#: eigensolve's relative accuracy on this pencil: without structural damping the stiff
+#: axial/torsion modes (hundreds to thousands of per-rev) come out with Re/|lambda| of
+#: either sign up to 8.6e-7 (XV-15 baseline, hover and cruise), a damping ratio no
+#: physical mechanism in the model produces; with the default 1 % structural damping
+#: every such mode has Re/|lambda| < -0.08 and the rule changes nothing.
+NEUTRAL_RELATIVE = 1e-6
+
+
 def modes(system: LinearSystem, max_per_rev: float = 8.0, include_shapes: bool = False):
     """Eigenvalues of the system with |lambda| <= max_per_rev * Omega, sorted by frequency.
     Complex pairs once (imag >= 0).
@@ -396,7 +405,8 @@ def modes(system: LinearSystem, max_per_rev: float = 8.0, include_shapes: bool =
     without structural damping ~1e-7 of either sign, the eigensolver's round-off of neutral
     modes) and "above_limit" (each: real, imag, frequency_per_rev, type, nodes, resolved).
     Every mode carries "nodes" and "resolved" (:func:`resolution`); "max_real_part_all" is the
-    largest real part of the whole finite spectrum.
+    largest real part of the whole finite spectrum, a numerically neutral eigenvalue
+    (NEUTRAL_RELATIVE, counted in "numerically_neutral") taken as Re = 0.
 
     Each mode: {"real", "imag" (1/s, rad/s), "frequency_hz", "frequency_per_rev",
     "damping_ratio" (-real/|lambda|), "type", "frame", "nodes", "resolved"}; with
@@ -439,7 +449,10 @@ def modes(system: LinearSystem, max_per_rev: float = 8.0, include_shapes: bool =
     system.info["max_relative_real_part_above_limit"] = (
         float(np.max(lam.real[high] / np.abs(lam[high]))) if np.any(high) else 0.0)
     system.info["above_limit"] = above
-    system.info["max_real_part_all"] = float(np.max(lam.real)) if lam.size else 0.0
+    neutral = np.abs(lam.real) <= NEUTRAL_RELATIVE * np.abs(lam)
+    system.info["numerically_neutral"] = int(np.sum(neutral & (lam.imag >= 0)))
+    system.info["max_real_part_all"] = float(np.max(np.where(neutral, 0.0, lam.real))) \
+        if lam.size else 0.0
     return out
 
 
