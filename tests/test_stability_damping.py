@@ -134,3 +134,61 @@ def test_unresolved_modes_are_flagged_and_counted(baseline_checks):
     assert all(m["nodes"] > 12 / 4 for m in unresolved["modes"])
     # they count in the verdict: the largest real part covers them
     assert hover["max_real_part"] >= unresolved["max_real_part"]
+
+
+def test_damped_eigenvalue_gradient_matches_retrimmed_finite_differences():
+    """The design gradient the stability rows use (linearize.EigenvalueGradient: bilinear
+    form of the damped pencil, reverse AD, re-trimmed state by the implicit function
+    theorem) of the least-damped hover cyclic mode, ply + twist study at the baseline, with
+    the default structural damping, against central differences of re-trimmed
+    eigenanalyses (Newton on the hover residual with its trim row at d +- h e_k, the damped
+    cyclic system, its eigenvalue nearest the tracked one), for the ply angle and the
+    twist of element 6.
+
+    Error budget: h = 1e-4 (rad); the truncation error h^2 |Re'''|/6 with |Re'''| ~ 1e3
+    /rad^3 (the ply sweep of results/stability_constrained.md) is ~2e-6 1/s per rad, the
+    Newton/eigensolve noise (~1e-9 1/s) over 2h ~5e-6; tolerance 1e-3 relative + 1e-4
+    absolute (1/s per rad) against gradients of order 0.1-10."""
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design, design_with_free, free_vector
+    from rotornlp.model import RotorModel
+    from rotornlp.stability import cyclic_system, modes, solve_steady_condition
+    from rotornlp.stability.linearize import EigenvalueGradient
+    from rotornlp.stability.multiblade import cyclic_bilinear
+
+    problem = load_problem(PROBLEM, ["design.study=ply_twist"])
+    model = RotorModel(problem)
+    base = baseline_design(problem)
+    analysis = solve_analysis(problem, base, model)
+    cm = model.conditions["hover"]
+    z0 = analysis.conditions["hover"].z
+    d0 = free_vector(problem, base)
+
+    def structure(p):
+        return model.blade.properties(design_with_free(problem, base, p)).structure
+
+    props = model.blade.properties(base)
+    system = cyclic_system(cm, z0, props.structure, float(props.blade_mass))
+    worst = max(modes(system), key=lambda m: m["real"])
+    target = complex(worst["real"], worst["imag"])
+    gradient = EigenvalueGradient(
+        lambda zz, pp, lam, v, w: cyclic_bilinear(cm, zz, structure(pp), lam, v, w),
+        lambda zz, pp: cm.residual(zz, structure(pp)), len(z0), len(d0))
+    lam, grad, consistency = gradient(system, target, z0, d0)
+    assert consistency < 1e-8 and abs(lam - target) < 1e-9 * abs(target)
+
+    def real_part(p):
+        props_p = model.blade.properties(design_with_free(problem, base, p))
+        mass = float(props_p.blade_mass)
+        z = solve_steady_condition(cm, props_p.structure, mass, z0=z0)
+        values = np.array([complex(m["real"], m["imag"]) for m in modes(cyclic_system(
+            cm, z, props_p.structure, mass))])
+        return values[int(np.argmin(np.abs(values - target)))].real
+
+    h = 1e-4
+    for k in (0, 7):  # the ply angle; the twist of element 6 (after the ply angle)
+        step = np.zeros_like(d0)
+        step[k] = h
+        central = (real_part(d0 + step) - real_part(d0 - step)) / (2 * h)
+        assert abs(central) > 1e-2  # a real design sensitivity
+        assert grad[k].real == pytest.approx(central, rel=1e-3, abs=1e-4)
