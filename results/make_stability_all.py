@@ -60,7 +60,7 @@ def _summary(res, check) -> dict:
 def stable_ply_twist_design(problem):
     data = json.loads((HERE / "stability_constrained.json").read_text())
     run = next(r for r in data["runs"] if r["study"] == "ply_twist"
-               and r["max_real_part_limit"] == 0.0 and r["status"] == "stable")
+               and r["max_real_part_limit"] == 0.0 and r["status"] in ("stable", "optimal"))
     return design_from_dict(problem, run["best_reached"]["design"]), run["reported"]["objective"]
 
 
@@ -87,7 +87,7 @@ def sequential(start: str) -> dict:
         "unconstrained": {"objective": first.objective,
                           "ply_deg": float(np.degrees(first.design.ply_angle)),
                           "kkt_scaled": first.kkt["scaled"]},
-        "status": block["status"] if block else ("stable" if info["stable"] else "unstable"),
+        "status": block["status"] if block else ("optimal" if info["stable"] else "unstable"),
         "reason": block["reason"] if block else "the optimum is stable",
         "reported": _summary(final, info["stability"]),
         "stability_constraint": block,

@@ -60,7 +60,7 @@ def run_case(study: str, limit: float) -> dict:
         "unconstrained": {"objective": first.objective,
                           "ply_deg": float(np.degrees(first.design.ply_angle)),
                           "kkt_scaled": first.kkt["scaled"]},
-        "status": block["status"] if block else ("stable" if info["stable"] else "unstable"),
+        "status": block["status"] if block else ("optimal" if info["stable"] else "unstable"),
         "stable": info["stable"],
         "reported": {"objective": final.objective,
                      "ply_deg": float(np.degrees(final.design.ply_angle)),
@@ -203,7 +203,7 @@ def markdown(data: dict) -> str:
                 f"{_fmt(h.get('predicted_max_real_part'), '{:+.5f}')} | "
                 f"{_fmt(h.get('objective'), '{:.6f}')} | {_fmt(h.get('trust_radius'), '{:g}')} | "
                 f"{_fmt(h.get('row_level'), '{:+.4f}')} | {modes_text} | {h.get('note', '')} |")
-        if block["status"] != "stable":
+        if block["status"] != "optimal":
             best = block["best_reached"]
             lines += ["", f"Best design reached: ply {best['design']['ply_angle_deg']:+.3f} deg, "
                       f"max Re {best['max_real_part']:+.5f}, objective {best['objective']:.6f}."]
@@ -276,7 +276,7 @@ def discussion(data: dict) -> list[str]:
     if p5:
         text = (f"* Ply only, Re <= -0.05: {p5['status']} -- "
                 f"{(p5['stability_constraint'] or {}).get('reason', '')}.")
-        if p5["status"] != "stable" and deep:
+        if p5["status"] != "optimal" and deep:
             text += (f" In the sweep only ply angles {min(deep):+.0f} to {max(deep):+.0f} deg "
                      "meet that margin in hover, across the unstable band from the optimum; a "
                      "local linearized method started at the optimum does not cross it.")

@@ -75,7 +75,7 @@ def placement_run(overrides, label, png=None) -> dict:
            "baseline_objective": baseline.objective,
            "unconstrained": {"objective": first.objective,
                              "design": first.design.as_dict()},
-           "status": block["status"] if block else "stable",
+           "status": block["status"] if block else "optimal",
            "reason": block["reason"] if block else "the optimum is stable and placed",
            "nlp_solves": block["nlp_solves"] if block else 0,
            "reported": {"objective": final.objective, "design": final.design.as_dict(),
@@ -91,7 +91,7 @@ def placement_run(overrides, label, png=None) -> dict:
         first_modes = block["history"][0].get("frequency_placement")
         out["placement_start"] = first_modes
         out["placement_end"] = block.get("frequency_placement")
-    if png and out["status"] == "stable":
+    if png and out["status"] == "optimal":
         model = RotorModel(problem)
         out["fan"] = fan_diagram(problem, final.design, model)
         plot_fan_diagram(out["fan"], HERE / png, title=f"XV-15 {label}: fan diagram",
@@ -172,7 +172,7 @@ def markdown(data: dict) -> str:
                              f"{m['frequency_per_rev']:.3f} | {m['distance']:.3f} |")
             lines.append("")
         end = (run.get("placement_end") or {}).get("modes")
-        if end and run["status"] != "stable":
+        if end and run["status"] != "optimal":
             best = run["best_reached"]
             lines += [f"Best design reached (not reported as an optimum): objective "
                       f"{best['objective']:.6f}, largest real part "

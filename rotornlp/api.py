@@ -1098,7 +1098,14 @@ class RotorProblem:
             data["stability"] = check["stability"]
             if check.get("stability_constraint") is not None:
                 data["stability_constraint"] = check["stability_constraint"]
-            if not check["stable"]:
+            block = check.get("stability_constraint") or {}
+            if block.get("status") == "not_converged":
+                # issue 14: a stop on a trust region or an iteration/solve limit is never
+                # 'optimal'; the reported design is the best stable one reached (if any)
+                data["status"] = "not_converged"
+                data["message"] = ("the stability-constrained optimization did not converge ("
+                                   + block["reason"] + "); reported: " + block["reported"])
+            elif not check["stable"]:
                 data["status"] = "unstable"
                 data["message"] = "the optimum is aeroelastically unstable (see 'stability'" + (
                     ", computed at the optimum rotor speed)" if getattr(sand, "speed_names", ())

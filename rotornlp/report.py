@@ -127,6 +127,32 @@ def write_report(out_dir: Path, result: dict) -> Path:
     return path
 
 
+def _spectrum_lines(stability: dict) -> list[str]:
+    """Verdict over the whole spectrum, unresolved modes, and the real parts with and
+    without the structural damping (rotornlp.stability.isolated_rotor_modes)."""
+    damping = stability.get("structural_damping")
+    lines = []
+    if damping:
+        lines += ["", f"Structural damping: {100 * (damping['damping_ratio'] or 0):g} % at "
+                  f"{damping['reference_frequency_hz'] or 0:g} Hz (stiffness-proportional, "
+                  f"mu = {damping['coefficient_s']:.3e} s). Stable without it: "
+                  f"{'yes' if stability.get('stable_without_structural_damping') else 'NO'}."]
+    rows = []
+    for name, entry in stability.items():
+        if not isinstance(entry, dict) or "unresolved" not in entry:
+            continue
+        bare = entry.get("without_structural_damping", {})
+        rows.append(f"| {name} | {entry['max_real_part']:+.5f} | "
+                    f"{entry['max_real_part_listed']:+.5f} | {entry['unresolved']['count']} | "
+                    + (f"{bare['max_real_part']:+.5f} | {bare['max_real_part_resolved']:+.5f} |"
+                       if bare else "— | — |"))
+    if rows:
+        lines += ["", "| condition | max real part, every eigenvalue (1/s) | listed (<= 8/rev) "
+                  "| unresolved modes (flagged, counted) | undamped: every | undamped: "
+                  "resolved |", "|---|---|---|---|---|---|", *rows]
+    return lines
+
+
 def _stability_lines(result: dict, count: int = 3) -> list[str]:
     """The aeroelastic stability section: the ``count`` least-damped modes of every condition
     and system (cyclic in the rotating frame), whirl flutter, and the stability-constraint
@@ -150,6 +176,7 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
                 lines.append(f"| {name} | {system} | {m['real']:+.5f} | "
                              f"{m['frequency_per_rev']:.3f} | {m['damping_ratio']:.2e} | "
                              f"{m['type']} |")
+    lines += _spectrum_lines(stability)
     whirl = stability.get("whirl_flutter")
     if whirl:
         speed = whirl.get("flutter_speed_kt")

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 from rotornlp.api import RotorProblem, analysis_data, load_result
-from rotornlp.errors import EXIT_OK, EXIT_SOLVER_FAILURE, ProblemError
+from rotornlp.errors import EXIT_NOT_CONVERGED, EXIT_OK, EXIT_SOLVER_FAILURE, ProblemError
 
 #: result.json of an analysis (kept under its old name; rotornlp.api.analysis_data)
 analysis_dict = analysis_data
@@ -34,8 +34,13 @@ def _rotor(problem) -> RotorProblem:
 
 
 def exit_status(result) -> int:
-    """0 for a converged analysis or an optimal (and, if checked, stable) optimum, else 3."""
-    return EXIT_OK if result.success else EXIT_SOLVER_FAILURE
+    """0 for a converged analysis or an optimal (and, if checked, stable) optimum, 4 for
+    status not_converged (errors.EXIT_NOT_CONVERGED), else 3."""
+    if result.success:
+        return EXIT_OK
+    if result.data.get("status") == "not_converged":
+        return EXIT_NOT_CONVERGED
+    return EXIT_SOLVER_FAILURE
 
 
 def stored_design(rotor: RotorProblem, path: str):

@@ -334,7 +334,8 @@ def _summary(result: dict, out: Path) -> None:
               f"{cond['collective_deg']:.3f} deg, tip elastic twist = "
               f"{cond['tip_elastic_twist_deg']:.3f} deg")
     if result.get("objective") is not None and result["status"] in ("converged", "optimal",
-                                                                    "unstable"):
+                                                                    "unstable",
+                                                                    "not_converged"):
         print(f"  objective = {result['objective']:.6f}")
     stability = result.get("stability")
     if isinstance(stability, dict):

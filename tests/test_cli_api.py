@@ -81,7 +81,7 @@ def test_cli_optimization_goes_through_rotorproblem_optimize(recorded, tmp_path,
 
 @pytest.mark.parametrize("result_status, code", [("optimal", 0), ("unstable", 3),
                                                  ("failed", 3), ("time_limit", 3),
-                                                 ("infeasible", 3)])
+                                                 ("infeasible", 3), ("not_converged", 4)])
 def test_cli_exit_status_follows_the_result_status(recorded, tmp_path, result_status, code):
     calls, status = recorded
     status[0] = result_status

@@ -37,12 +37,15 @@ from rotornlp.stability.linearize import collective_bilinear
 from rotornlp.stability.multiblade import cyclic_bilinear
 
 PROBLEM = "problems/xv15.yaml"
+#: the paper's undamped perturbation equations: the ply optimum is then unstable, the case the
+#: sequential method exists for (with the default structural damping it is stable)
+UNDAMPED = "constraints.stability.structural_damping.damping_ratio=0"
 
 
 @pytest.fixture(scope="module")
 def constrained():
     """The ply-only SAND optimum, its post-check and the stability-constrained re-solve."""
-    problem = load_problem(PROBLEM, overrides=["design.study=ply"])
+    problem = load_problem(PROBLEM, overrides=["design.study=ply", UNDAMPED])
     sand = SandProblem(problem, linear_design_rows=ROWS)
     w0, baseline = sand.start_from_analysis()
     first = sand.solve(w0)
@@ -121,7 +124,10 @@ def test_constrained_ply_optimum_is_stable_with_kkt_certificate(constrained):
     problem, sand, baseline, first, final, info = constrained
     block = info["stability_constraint"]
     assert block["unconstrained"]["max_real_part"] > 0
-    assert block["status"] == "stable" and info["stable"]
+    # certified: a fixed point of the linearization with the trust region inactive
+    assert block["status"] == "optimal" and info["stable"]
+    last = block["history"][-1]
+    assert not last["trust_region_active"] and last["step"] <= 1e-5 and last["kkt_within"]
     check = info["stability"]
     assert check["stable"]
     assert max(check[n]["max_real_part"] for n in ("hover", "cruise")) <= 0.0
@@ -174,7 +180,7 @@ def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
 # ---- frequency placement (constraints.frequency_placement) -----------------------------------
 def _placement_problem(margin=0.09, modes="[torsion 1]", conditions="[hover]"):
     return load_problem(PROBLEM, overrides=[
-        "design.study=ply", "constraints.frequency_placement.enforce=true",
+        "design.study=ply", UNDAMPED, "constraints.frequency_placement.enforce=true",
         f"constraints.frequency_placement.margin_per_rev={margin}",
         f"constraints.frequency_placement.modes={modes}",
         f"constraints.frequency_placement.conditions={conditions}"])
@@ -255,7 +261,7 @@ def test_placement_moves_a_mode_out_of_the_margin_with_kkt_certificate(constrain
     assert enforced(problem) and rows_needed(problem) == ROWS + 1
     before = frequency_placement_report(problem, stable_info["stability"])["modes"][0]
     assert before["nearest_integer_per_rev"] == 3 and before["distance_per_rev"] < 0.09
-    assert run["status"] == "stable"
+    assert run["status"] == "optimal"
     last = run["iterate"]
     check = last.check
     assert max(check[n]["max_real_part"] for n in ("hover", "cruise")) <= 0.0
@@ -274,3 +280,40 @@ def test_placement_moves_a_mode_out_of_the_margin_with_kkt_certificate(constrain
     assert abs(row["real_after"] - row["predicted"]) < 1e-3
     assert -row["real_after"] == pytest.approx(after["distance_per_rev"], abs=1e-12)
     assert before["distance_per_rev"] + 0.005 < after["distance_per_rev"]
+
+
+# ---- honest status (issue 14) ----------------------------------------------------------------
+def test_iteration_limit_is_not_converged_with_the_best_stable_design(constrained):
+    """One linearized re-solve moves the unstable ply optimum to a stable design whose rows
+    were linearized elsewhere (the step is ~0.45 deg, not a fixed point): stopped there by
+    max_iterations = 1 the method reports not_converged, never optimal, and carries that
+    stable design as the reported one."""
+    from rotornlp.stability.constraint import Options
+
+    _, sand, _, first, _, _ = constrained
+    sand.update(load_problem(PROBLEM, overrides=["design.study=ply", UNDAMPED]))
+    reported, info = post_check(sand, first, enforce=True, options=Options(max_iterations=1))
+    block = info["stability_constraint"]
+    assert block["status"] == "not_converged"
+    assert "iteration limit" in block["reason"]
+    assert info["stable"] and block["reported"].startswith("the best stable design")
+    assert reported is not first and reported.objective < first.objective
+    assert block["history"][-1]["step"] > 1e-5  # the stop was not at a fixed point
+
+
+def test_known_unstable_optimum_is_not_reported_optimal(tmp_path):
+    """The ply-only SAND optimum of the undamped (paper) perturbation equations is unstable:
+    hover cyclic lag, Re = +0.0078 1/s (results/stability_constrained.md). Through the
+    command line without --enforce-stability it is reported with status "unstable" and exit
+    3, never "optimal"."""
+    import json
+
+    out = tmp_path / "unstable"
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--out", str(out),
+                          "--quiet", "--set", "design.study=ply", "--set", UNDAMPED],
+                         capture_output=True, text=True, timeout=900)
+    assert "Traceback" not in run.stderr, run.stderr
+    result = json.loads((out / "result.json").read_text())
+    assert run.returncode == 3 and result["status"] == "unstable"
+    assert result["stability"]["hover"]["max_real_part"] > 0
+    assert not result["stability"]["stable"]

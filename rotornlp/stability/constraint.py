@@ -40,15 +40,23 @@ the Ipopt solver are built once):
    within 10 % of a radius whose step was rejected at this linearization); theta is reset
    to 0 after an accepted step.
 
-Stops with status "stable" at the first stable post-check (the last NLP, with its linear
-rows, has a KKT certificate; the rows are then normally active), or "unstable" with the
-evidence: the iteration limit (``max_iterations`` NLP solves), a trust region shrunk below
-``min_trust_radius``, or rows infeasible inside every trust region that did not give a
-worse design (no decrease of the largest real part within reach: a local minimum of the
+Termination (issue 14: honest status). "optimal" only when the post-check (every finite
+eigenvalue, whirl flutter) is stable AND the last NLP is a fixed point of the linearization
+(its design step from the linearization point |w_d - w_d,k|_inf <= ``step_tolerance``), its
+trust region is inactive (no design variable on a trust-region bound tighter than its own
+bound) and its KKT certificate is within tolerance (rotornlp.kkt.within): at such a point the
+rows have the value and gradient of the true eigenvalue constraints, so the certificate of
+the linearized NLP is the first-order KKT certificate of the stability-constrained problem
+(with the limit tightened by ``margin``). A stable iterate that is not yet such a point is
+re-linearized at and re-solved from (the trust region is doubled when it was active).
+"not_converged": the iteration limit (``max_iterations`` NLP solves), a trust region shrunk
+below ``min_trust_radius``, or an Ipopt failure on the linearized problem in every trust
+region; the best stable design reached (largest objective) is carried as "best_stable"
+(None if none was). "unstable": no stable design reachable with evidence -- linearized rows
+infeasible inside every trust region that did not give a worse design (a local minimum of the
 largest real part above the limit, e.g. the shallow stable window of the ply-only problem
-when the required margin is deeper than it), linearized rows infeasible within the design
-bounds, an Ipopt failure, or a whirl-flutter violation (the rigid-blade whirl model is only
-checked, not linearized).
+when the required margin is deeper than it), or rows infeasible within the design bounds,
+or a whirl-flutter violation (the rigid-blade whirl model is only checked, not linearized).
 
 Frequency placement (constraints.frequency_placement, enforced with ``enforce: true``
 together with stability). Each named rotating-frame mode j of a condition ("collective lag
@@ -123,6 +131,8 @@ class Options:
     in units of the scaled design (rotornlp.nlp.DESIGN_SCALE: 0.1 = 0.05 rad of ply angle)."""
 
     max_iterations: int = 20
+    step_tolerance: float = 1e-5  # scaled design: a fixed point of the linearization
+    kkt_stationarity: float = 1e-6  # rotornlp.kkt.within of the final NLP (scaled)
     max_modes: int = ROWS
     window: float = 0.05
     margin: float = 1e-3
@@ -148,7 +158,11 @@ class Iterate:
 
     @property
     def max_real_part(self) -> float:
-        return max(entry[1]["real"] for entry in self.all_modes())
+        """Largest real part of every finite eigenvalue of the isolated-rotor systems (the
+        listed modes and the ones above the listing limit: the post-check's verdict)."""
+        listed = max(entry[1]["real"] for entry in self.all_modes())
+        spectrum = [self.check[name]["max_real_part"] for name in {k[0] for k in self.systems}]
+        return max([listed] + spectrum)
 
     def all_modes(self):
         for key, (_, mode_list) in self.systems.items():
@@ -301,16 +315,18 @@ class StabilityConstraint:
             self.progress(text)
 
     # ---- evaluation ----------------------------------------------------------------------
-    def evaluate(self, result) -> Iterate:
+    def evaluate(self, result, undamped: bool = False) -> Iterate:
         """Post-check of a SAND result: re-analysis from its states (Newton confirms that
-        equilibrium), stability_check with the linear systems kept."""
+        equilibrium), stability_check with the linear systems kept (``undamped``: also the
+        verdict without structural damping, an extra eigenanalysis)."""
         analysis = solve_analysis(self.problem, result.design, self.model,
                                   initial_states=result.states)
         if not analysis.converged:
             raise RuntimeError("the re-analysis of the SAND optimum did not converge")
         systems = {}
         check = stability_check(self.problem, result.design, self.model, analysis,
-                                whirl=self.options.whirl, systems=systems)
+                                whirl=self.options.whirl, systems=systems,
+                                undamped=undamped)
         return Iterate(result, analysis, check, systems)
 
     def _structure(self, free_values):
@@ -404,8 +420,9 @@ class StabilityConstraint:
     def run(self, result, first: Iterate | None = None) -> dict:
         """From a successful SAND result (typically the unconstrained optimum) to a stable
         optimum (with every enforced placement mode placed) or the evidence that none is
-        reachable (module docstring). Returns {"status": "stable" | "unstable", "reason",
-        "iterate": the last accepted Iterate, "history": [...], "options"}."""
+        reachable (module docstring). Returns {"status": "optimal" | "not_converged" |
+        "unstable", "reason", "iterate": the last accepted Iterate, "best_stable": the best
+        stable Iterate or None, "history": [...], "options"}."""
         opt = self.options
         if self.sand.linear_design_rows < opt.max_modes:
             raise ValueError("the SandProblem needs linear_design_rows >= max_modes "
@@ -416,12 +433,14 @@ class StabilityConstraint:
         self._say(f"stability iteration 0: max Re {current.max_real_part:+.5f} 1/s, "
                   f"objective {current.result.objective:.6f}")
         if self.satisfied(current):
-            return self._finish("stable", "the optimum is stable" + (
-                " and its frequencies are placed" if self.placement else ""), current, history)
+            return self._finish("optimal", "the optimum is stable" + (
+                " and its frequencies are placed" if self.placement else "") + " (no "
+                "stability row is needed)", current, history, current)
         if not current.check["stable"] and self._isolated_stable(current):
             return self._finish("unstable", "whirl flutter below the requirement (not "
                                 "linearized: the whirl model is only checked)", current, history)
         radius, watched, solves, relax = opt.trust_radius, [], 0, 0
+        best = None  # the best stable design reached (largest objective)
         cap = np.inf  # smallest rejected trust radius at the current linearization
         rows, watched = self._rows(current, watched)
         self.set_rows(rows, self.level(current, 0.0))
@@ -466,7 +485,8 @@ class StabilityConstraint:
                     reason = ("the linearized stability rows cannot be met within the design "
                               f"bounds (trust region {radius:g}, Ipopt {trial.return_status})")
                 history.append(self._record(solves, None, False, radius, rows, note=reason))
-                return self._finish("unstable", reason, current, history)
+                return self._finish("unstable" if best is None and trial.status == "infeasible"
+                                    else "not_converged", reason, current, history, best)
             new = self.evaluate(trial)
             predicted = self._predicted(rows, trial, current)
             improved = self.merit(new) < self.merit(current)
@@ -484,29 +504,69 @@ class StabilityConstraint:
                 radius = 0.5 * min(radius, step)
                 if radius < opt.min_trust_radius:
                     return self._finish(
-                        "unstable", "no decrease of the largest real part within a trust "
-                        f"region of {radius:.1e} (scaled design): a local minimum of the "
-                        "largest real part above the limit, no stable design reachable from "
-                        "here by this local method", current, history)
+                        "not_converged", "trust region shrunk below "
+                        f"{opt.min_trust_radius:g} (scaled design) without an acceptable "
+                        "step: no decrease of the merit within reach (a local minimum of the "
+                        "largest real part above the limit if no stable design was reached)",
+                        current, history, best)
                 continue
             decrease = self.merit(current) - self.merit(new)
             wanted = self.merit(current) - (predicted if self.placement is None else
                                             self._predicted_merit(rows, trial, current))
-            if wanted > 0 and decrease >= 0.5 * wanted:
+            step, active = self._step(trial, current, radius)
+            history[-1].update(step=step, trust_region_active=active)
+            if (wanted > 0 and decrease >= 0.5 * wanted) or active:
                 radius = min(2 * radius, opt.max_trust_radius)
             current, relax, cap = new, 0, np.inf
             self.placed_modes(current, remember=True)
             if self.satisfied(current):
-                return self._finish("stable", f"stable after {solves} linearized re-solves"
-                                    + (", frequencies placed" if self.placement else ""),
-                                    current, history)
+                best = self._better(best, current)
+                certified = self._certified(trial)
+                history[-1]["kkt_within"] = certified
+                if not active and step <= opt.step_tolerance and certified:
+                    return self._finish(
+                        "optimal", f"stable after {solves} linearized re-solves"
+                        + (", frequencies placed" if self.placement else "") + "; a fixed "
+                        f"point of the linearization (step {step:.1e} <= "
+                        f"{opt.step_tolerance:g}), trust region inactive, KKT certified",
+                        current, history, best)
+                self._say(f"stable, not yet certified (step {step:.1e}, trust region "
+                          f"{'active' if active else 'inactive'}): re-linearized at it")
             if not current.check["stable"] and self._isolated_stable(current):
                 return self._finish("unstable", "isolated rotor stable but whirl flutter "
-                                    "below the requirement (not linearized)", current, history)
+                                    "below the requirement (not linearized)", current, history,
+                                    best)
             rows, watched = self._rows(current, watched)
             self.set_rows(rows, self.level(current, 0.0))
-        return self._finish("unstable", f"iteration limit ({opt.max_iterations} linearized "
-                            "re-solves) reached without a stable post-check", current, history)
+        return self._finish("not_converged", f"iteration limit ({opt.max_iterations} "
+                            "linearized re-solves) reached " + (
+                                "without a stable post-check" if best is None else
+                                "before a certified (fixed-point, trust-region-inactive) "
+                                "stable optimum"), current, history, best)
+
+    def _step(self, trial, center: Iterate, radius: float) -> tuple[float, bool]:
+        """(max |w_d - w_d,k|, trust region active): active if some design variable sits on
+        a trust-region bound that is tighter than its own bound (within 1e-6 of Delta)."""
+        n = self.sand.n_design
+        lbw, ubw = self.sand.bounds()
+        w_d, c_d = trial.w[:n], center.result.w[:n]
+        delta = w_d - c_d
+        tight_up = c_d + radius < ubw[:n] - 1e-12
+        tight_low = c_d - radius > lbw[:n] + 1e-12
+        on_bound = ((delta >= radius * (1 - 1e-6)) & tight_up) | \
+            ((delta <= -radius * (1 - 1e-6)) & tight_low)
+        return float(np.max(np.abs(delta))), bool(np.any(on_bound))
+
+    def _certified(self, trial) -> bool:
+        from rotornlp.kkt import within
+
+        return bool(trial.success and within(trial.kkt,
+                                             stationarity=self.options.kkt_stationarity))
+
+    @staticmethod
+    def _better(best, candidate):
+        return candidate if best is None or candidate.result.objective > \
+            best.result.objective else best
 
     def _rows(self, iterate: Iterate, watched: list) -> tuple[list[Row], list]:
         """Placement rows (first), then the stability rows of :meth:`select` in the rows
@@ -593,10 +653,14 @@ class StabilityConstraint:
             out.append(entry)
         return out
 
-    def _finish(self, status, reason, iterate, history) -> dict:
+    def _finish(self, status, reason, iterate, history, best=None) -> dict:
+        """status: "optimal" (stable and certified: the iterate), "not_converged" (a stop on
+        the iteration limit, a shrunk trust region or an Ipopt failure; ``best`` = the best
+        stable design reached, or None) or "unstable" (no stable design reachable: evidence
+        in ``reason``)."""
         self._say(f"stability: {status} ({reason})")
         out = {"status": status, "reason": reason, "iterate": iterate, "history": history,
-               "options": self.options.as_dict(),
+               "best_stable": best, "options": self.options.as_dict(),
                "target_real_part": self.limit - self.options.margin}
         if self.placement is not None:
             out["frequency_placement"] = {
@@ -648,12 +712,13 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
     options = options or Options()
     progress = None if quiet else (lambda text: print(text, file=sys.stderr))
     method = StabilityConstraint(sand, options, progress)
-    first = method.evaluate(result)
+    first = method.evaluate(result, undamped=True)
     if not enforce or method.satisfied(first):
         return result, {"stable": bool(first.check["stable"]), "stability": first.check,
                         "stability_constraint": None, "seconds": time.perf_counter() - t0}
     run = method.run(result, first)
-    final = run["iterate"] if run["status"] == "stable" else first
+    final = run["iterate"] if run["status"] == "optimal" else (
+        run["best_stable"] or first)
     solves = max((h["iteration"] for h in run["history"]), default=0)
     block = {
         "method": "sequential linearized eigenvalue constraints "
@@ -663,7 +728,9 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
         "unconstrained": {"objective": result.objective,
                           "max_real_part": first.max_real_part,
                           "design": result.design.as_dict()},
-        "reported": "constrained optimum" if run["status"] == "stable" else
+        "reported": "the certified stability-constrained optimum" if run["status"] ==
+                    "optimal" else "the best stable design reached (not certified)" if
+                    run["best_stable"] is not None else
                     "the unconstrained optimum (no stable design reached)",
         "best_reached": {"objective": run["iterate"].result.objective,
                          "max_real_part": run["iterate"].max_real_part,
