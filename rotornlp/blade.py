@@ -38,11 +38,14 @@ class BladeStructure:
 
     twist: (N,) built-in twist of each element relative to the collective reference, rad.
     compliances, masses: N 6x6 matrices (see rotornlp.beam.model.BeamProperties).
+    damping: stiffness-proportional structural damping coefficient mu (s) of the dynamic
+        residual (rotornlp.beam.model; constraints.stability.structural_damping), 0 = none.
     """
 
     twist: object
     compliances: list
     masses: list
+    damping: float = 0.0
 
 
 @dataclass
@@ -235,7 +238,8 @@ class BladeModel:
             compliances.append(comp)
             masses.append(mass_all[:, 6 * i: 6 * i + 6])
         mu = ca.reshape(mu_row, n, 1)
-        structure = BladeStructure(twist=design.twist, compliances=compliances, masses=masses)
+        structure = BladeStructure(twist=design.twist, compliances=compliances, masses=masses,
+                                   damping=self.problem.constraints.structural_damping)
         if not isinstance(mu, (ca.SX, ca.MX)):
             mu = np.array(mu).ravel()
         return BladeProperties(

@@ -247,6 +247,7 @@ class ConditionModel:
             midpoints=np.outer(axis, g.element_centres),
             compliances=structure.compliances,
             masses=structure.masses,
+            damping=structure.damping,
         )
 
     # ---- aerodynamics --------------------------------------------------------------------

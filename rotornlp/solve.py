@@ -195,9 +195,8 @@ def _summary(result: dict, out: Path) -> None:
         print(f"  {name}: {label} = {metric:.5f}, collective(0.75R) = "
               f"{cond['collective_deg']:.3f} deg, tip elastic twist = "
               f"{cond['tip_elastic_twist_deg']:.3f} deg")
-    if result.get("objective") is not None and result["status"] in ("converged", "optimal",
-                                                                    "unstable",
-                                                                    "multiple_equilibria"):
+    if result.get("objective") is not None and result["status"] in (
+            "converged", "optimal", "unstable", "multiple_equilibria", "not_converged"):
         print(f"  objective = {result['objective']:.6f}")
     stability = result.get("stability")
     if isinstance(stability, dict):
