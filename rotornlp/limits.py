@@ -42,10 +42,16 @@ def _angle_warnings(name: str, cond: dict, problem) -> list[str]:
                   if a is not None]
         worst, where = max(values, default=(None, None), key=lambda t: t[0])
         if worst is not None and worst > limit_deg + 1e-6:
+            airfoil = getattr(getattr(problem, "airfoil", None), "model", "thin_airfoil")
+            consequence = ("the linear lift model does not hold there"
+                           if airfoil == "thin_airfoil" else
+                           f"the {airfoil} section model includes stall there, but the "
+                           "file's limit is not met (constraints.alpha_max_deg applies it "
+                           "at every station)")
             out.append(f"{name}: angle of attack {worst:.1f} deg at r/R {where:.3f} is above "
                        f"the problem's stall limit {limit_deg:g} deg "
                        f"(constraints.alpha_075_max_deg.{name}, enforced at 0.75R only): "
-                       "the linear lift model does not hold there")
+                       + consequence)
     tip_limit = problem.constraints.tip_mach_max.get(name)
     mach = cond.get("helical_tip_mach")
     if tip_limit is not None and mach is not None and mach > tip_limit + 1e-9:
