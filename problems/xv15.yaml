@@ -320,12 +320,13 @@ constraints:
   collective_075_range_deg: [-10.0, 65.0]
   # DATA: the paper's optimization has stability among its constraints. Every optimum of the
   # command line is post-checked (eigenvalues of the converged SAND Jacobians, whirl flutter;
-  # status unstable, exit 3, if it fails); enforce: true (or --enforce-stability) re-solves
-  # an unstable one with the linearized eigenvalue constraints (rotornlp.stability.
-  # constraint), which work at fixed rotor speeds only -- so false here keeps the rotor-speed
-  # study (design.rotor_speed.free) one --set away. The guarded main job is stable as is.
+  # status unstable, exit 3, if it fails); enforce: true re-solves an unstable one with the
+  # linearized eigenvalue constraints (rotornlp.stability.constraint) until it is a certified
+  # optimum of the stability-constrained problem, or says not_converged (exit 4). Those work
+  # at fixed rotor speeds: with design.rotor_speed.free the optimum is post-checked at its
+  # rotor speed instead (a warning says so). enforce: false is the paper's post-check only.
   stability:
-    enforce: false
+    enforce: true
     # Structural damping of the perturbation equations (rotornlp.beam.model: Kelvin-Voigt,
     # stiffness-proportional, [F; M] = S (strain + mu strain_rate), mu = 2 zeta / (2 pi f_ref)).
     # ASSUMPTION: zeta = 1 % critical at f_ref = 9.417 Hz (1/rev of the 565-rpm hover): a mode

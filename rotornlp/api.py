@@ -987,8 +987,16 @@ class RotorProblem:
         enforce = bool(stability and strategy == "sand" and (
             stability_constraint.enforced(problem) if enforce_stability is None
             else enforce_stability))
-        if any(c.rotor_speed_free for c in problem.conditions) and (strategy != "sand" or
-                                                                    enforce):
+        speed_free = any(c.rotor_speed_free for c in problem.conditions)
+        stability_note = None
+        if speed_free and strategy == "sand" and enforce and enforce_stability is None:
+            # the file asks for the stability constraint, which works at fixed rpm: the
+            # optimum is post-checked at its rotor speed instead (status unstable if it fails)
+            enforce = False
+            stability_note = ("constraints.stability.enforce is not applied with a free rotor "
+                              "speed (the sequential stability constraint works at fixed rpm): "
+                              "the optimum is post-checked at its optimum rotor speed")
+        if speed_free and (strategy != "sand" or enforce):
             raise ProblemError("design.rotor_speed.free", "a free rotor speed goes with the "
                                "SAND strategy without the stability constraint (the nested "
                                "strategies and the stability stage work at fixed rpm)")
@@ -1081,7 +1089,10 @@ class RotorProblem:
             "solve_s": first_timing["solve_s"],
             "total_s": time.perf_counter() - t0,
         }
-        return self._optimum_result(data, opt, base, check)
+        result = self._optimum_result(data, opt, base, check)
+        if stability_note is not None:
+            result.data["warnings"].append(stability_note)
+        return result
 
     def _optimum_result(self, data: dict, opt, base: dict, check) -> Result:
         """The Result of an optimization (SAND or nested): result.json ``data``, the
