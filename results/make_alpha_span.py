@@ -1,7 +1,7 @@
 """Angle of attack along the span at the SAND optima, with and without the along-span limit.
 
-    python results/make_alpha_span.py              # ~5 minutes (three optimizations)
-    python results/make_alpha_span.py --markdown   # the table again from alpha_span.json
+    python results/make_alpha_span.py            # ~5 minutes (three optimizations)
+    python results/make_alpha_span.py --render   # the table again from alpha_span.json
 
 writes ``alpha_span.json`` and ``alpha_span.md``: the 73-variable main job of
 problems/xv15.yaml (stability post-check skipped) with the paper's 0.75R limits only and with
@@ -19,6 +19,8 @@ import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+INPUTS = ["alpha_span.json"]
+OUTPUT = "alpha_span.md"
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 SPAN = ["constraints.alpha_max_deg.hover=10", "constraints.alpha_max_deg.cruise=6"]
 CASES = {
@@ -51,10 +53,20 @@ def run(overrides: list[str]) -> dict:
     return record
 
 
-def markdown(data: dict) -> str:
+def _limits(overrides: list[str]) -> dict:
+    """{condition: limit (deg)} from the along-span overrides of a case."""
+    prefix = "constraints.alpha_max_deg."
+    return {item[len(prefix):].split("=")[0]: item.split("=")[1]
+            for item in overrides if item.startswith(prefix)}
+
+
+def render(data: dict) -> str:
+    limits = next((_limits(rec["overrides"]) for rec in data.values()
+                   if _limits(rec["overrides"])), {})
+    limit_text = ", ".join(f"{name} {value} deg" for name, value in limits.items())
     lines = ["# Angle of attack along the span at the SAND optima", "",
              "Regenerate: `python results/make_alpha_span.py` (numbers in `alpha_span.json`).",
-             "Limits: hover 10 deg, cruise 6 deg (problems/xv15.yaml alpha_075_max_deg); "
+             f"Limits: {limit_text} (problems/xv15.yaml alpha_075_max_deg); "
              "'along span': the same at every aerodynamic station.", "",
              "| case | status | objective | condition | metric | alpha 0.75R | max alpha (r/R) |"
              " min alpha (r/R) | collective 0.75R | tip elastic twist |",
@@ -78,15 +90,13 @@ def markdown(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
+def compute(out, quick=False, argv=()) -> None:
+    """The three optimizations of CASES (module docstring) -> out/alpha_span.json."""
     data = {key: run(overrides) for key, overrides in CASES.items()}
-    (HERE / "alpha_span.json").write_text(json.dumps(data, indent=1))
-    (HERE / "alpha_span.md").write_text(markdown(data))
+    (Path(out) / "alpha_span.json").write_text(json.dumps(data, indent=1))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] == ["--markdown"]:  # rewrite the table from the stored JSON
-        (HERE / "alpha_span.md").write_text(
-            markdown(json.loads((HERE / "alpha_span.json").read_text())))
-    else:
-        main()
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
