@@ -1,7 +1,8 @@
 """Multi-start of the main job (issue 14): does the 73-variable optimum of problems/xv15.yaml
 depend on where Ipopt starts? Run from the repository root,
 
-    nice /work/venv/bin/python results/make_multistart.py [--starts 10] [--md-only]
+    nice /work/venv/bin/python results/make_multistart.py [--starts 10]
+    python results/make_multistart.py --render   # multistart.md again from the JSON
 
 Start 0 is the baseline (the command line's main job). Starts 1..N: seeded random
 perturbations of the baseline (numpy default_rng(seed = 1400 + k)): every free design variable
@@ -14,14 +15,15 @@ stability post-check and the one-equilibrium check of the command line (stabilit
 Same optimum (stated tolerance): |objective - objective of start 0| <= 1e-6 and the largest
 difference of the free design variables, in units of their scales (rotornlp.nlp
 DESIGN_SCALE: 0.5 rad, 0.1 m, 0.05 m, 3 mm, 1 kg/m), <= 1e-3. Writes results/multistart.json
-(after every start, so a partial run is kept) and results/multistart.md from it (--md-only
-rewrites the md from the JSON).
+(after every start, so a partial run is kept) and results/multistart.md from it (--render
+rewrites the md from the JSON; the paper's gain from paper_values.json).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -33,9 +35,8 @@ from rotornlp.nlp import DESIGN_SCALE
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = HERE.parent / "problems" / "xv15.yaml"
-OUT_JSON = HERE / "multistart.json"
-OUT_MD = HERE / "multistart.md"
-PAPER_GAIN_PERCENT = 4.34  # paper: the all-variable optimum's objective gain
+INPUTS = ["multistart.json", "paper_values.json"]
+OUTPUT = "multistart.md"
 FRACTION = 0.05
 SEED = 1400
 OBJECTIVE_TOL = 1e-6
@@ -119,7 +120,13 @@ def classify(problem, runs: list) -> None:
         run["same_optimum"] = bool(d_obj <= OBJECTIVE_TOL and d_des <= DESIGN_TOL)
 
 
-def write_md(data: dict) -> None:
+def paper_gain_percent(paper: dict) -> float:
+    """The paper's objective gain of the all-variable optimum (paper_values.json)."""
+    return paper["all_73"]["improvement_percent"]
+
+
+def render(inputs: dict) -> str:
+    data, paper = inputs["multistart.json"], inputs["paper_values.json"]
     runs = data["runs"]
     same = sum(1 for r in runs[1:] if r.get("same_optimum"))
     ok = sum(1 for r in runs[1:] if r["status"] == "optimal")
@@ -139,14 +146,14 @@ def write_md(data: dict) -> None:
     if ref.get("improvement_percent") is not None:
         lines += [f"Baseline-start optimum: objective {ref['objective']:.8f}, gain "
                   f"{ref['improvement_percent']:+.3f} % over the baseline (paper, all "
-                  f"variables: +{PAPER_GAIN_PERCENT:g} %).", ""]
+                  f"variables: +{paper_gain_percent(paper):g} %).", ""]
     lines += ["| start | status | objective | d objective | d design | same | stable "
               "(max Re, 1/s) | one eq. | collective hover / cruise (deg) | max abs elastic "
               "twist h / c (deg) | Tsai-Wu worst | torsion est. h / c (/rev) | iter | s |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for k, r in enumerate(runs):
+    for r in runs:
         if r.get("design_free") is None:
-            lines.append(f"| {k} | {r['status']} | | | | no | | | | | | | | "
+            lines.append(f"| {r['start']} | {r['status']} | | | | no | | | | | | | | "
                          f"{r['seconds']:.0f} |")
             continue
         re = max(r.get("max_real_part", {}).values(), default=float("nan"))
@@ -154,10 +161,14 @@ def write_md(data: dict) -> None:
         worst = max(tw, key=lambda n: tw[n]["value"]) if tw else None
         tw_text = f"{tw[worst]['value']:.3f} ({worst}, {tw[worst]['location']})" if worst else ""
         tf = r.get("torsion_frequency_estimate_per_rev", {})
+        # start 0 is the reference the differences are taken from
+        d_objective = ("(ref.)" if r["start"] == ref["start"]
+                       else f"{r.get('objective_difference', 0.0):+.1e}")
+        d_design = ("(ref.)" if r["start"] == ref["start"]
+                    else f"{r.get('design_difference_scaled', 0.0):.1e}")
         lines.append(
-            f"| {k} | {r['status']} | {r['objective']:.8f} | "
-            f"{r.get('objective_difference', 0.0):+.1e} | "
-            f"{r.get('design_difference_scaled', 0.0):.1e} | "
+            f"| {r['start']} | {r['status']} | {r['objective']:.8f} | {d_objective} | "
+            f"{d_design} | "
             f"{'yes' if r.get('same_optimum') else 'no'} | "
             f"{'yes' if r.get('stable') else 'no'} ({re:+.3f}) | "
             f"{'yes' if r.get('one_equilibrium') else 'no'} | "
@@ -170,17 +181,18 @@ def write_md(data: dict) -> None:
     active = ref.get("active_constraints")
     if active:
         lines += ["", f"Active constraints at the baseline-start optimum: {', '.join(active)}."]
-    OUT_MD.write_text("\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def compute(out, quick=False, argv=()) -> None:
+    """The starts of the module docstring -> out/multistart.json (and the md after each)."""
+    import _pipeline
+
+    parser = argparse.ArgumentParser(prog="make_multistart.py")
     parser.add_argument("--starts", type=int, default=10, help="perturbed starts (default 10)")
-    parser.add_argument("--md-only", action="store_true")
-    args = parser.parse_args()
-    if args.md_only:
-        write_md(json.loads(OUT_JSON.read_text()))
-        return
+    args = parser.parse_args(list(argv))
+    out = Path(out)
+    paper = json.loads(_pipeline.input_path("paper_values.json", out).read_text())
     rotor = load(PROBLEM)
     problem = rotor.problem
     data = {"problem": "problems/xv15.yaml",
@@ -188,7 +200,7 @@ def main() -> None:
                             f"design variable + U(-1, 1) x {FRACTION:g} x (upper - lower "
                             f"bound), clipped to the bounds, numpy default_rng({SEED} + k)",
             "objective_tolerance": OBJECTIVE_TOL, "design_tolerance": DESIGN_TOL,
-            "paper_gain_percent": PAPER_GAIN_PERCENT, "runs": []}
+            "paper_gain_percent": paper_gain_percent(paper), "runs": []}
     for k in range(args.starts + 1):
         design = perturbed_design(problem, k)
         t0 = time.perf_counter()
@@ -199,13 +211,16 @@ def main() -> None:
             run = {"status": "start_failed", "message": str(exc),
                    "seconds": time.perf_counter() - t0,
                    "start_design_free": free_vector(problem, design).tolist()}
+        run["start"] = k
         data["runs"].append(run)
         classify(problem, data["runs"])
-        OUT_JSON.write_text(json.dumps(data, indent=1))
-        write_md(data)
+        (out / "multistart.json").write_text(json.dumps(data, indent=1))
+        (out / OUTPUT).write_text(render({"multistart.json": data, "paper_values.json": paper}))
         print(f"start {k}: {run['status']} objective {run.get('objective')} same "
               f"{run.get('same_optimum')} ({run['seconds']:.0f} s)", flush=True)
 
 
 if __name__ == "__main__":
-    main()
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
