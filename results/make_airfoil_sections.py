@@ -2,7 +2,7 @@
 model, the section-data model and the C81 tables written from it.
 
     python results/make_airfoil_sections.py      # -> airfoil_sections.{json,md,png}
-    python results/make_airfoil_sections.py --from-json   # md and png from the JSON only
+    python results/make_airfoil_sections.py --render   # the md again from the JSON only
 
 What is computed (baseline design of problems/xv15.yaml, every number from this run):
 
@@ -41,6 +41,9 @@ MODELS = ("thin_airfoil", "section_data", "c81")
 SWEEP = tuple(round(float(v), 2) for v in np.arange(0.05, 0.1601, 0.01))
 TEST_SOLIDITY = 0.089
 PAPER = {"figure_of_merit": 0.7419, "eta": 0.8213, "test_figure_of_merit": 0.787}
+ROOT_R_R = 0.33  # the "root" of the reading notes: the inboard stations r/R below this
+INPUTS = ["airfoil_sections.json"]
+OUTPUT = "airfoil_sections.md"
 
 
 def span_distribution(problem, model, analysis, name) -> dict:
@@ -150,22 +153,24 @@ def _plot(data, path):
     fig.savefig(path, dpi=120)
 
 
-def _markdown(data) -> str:
-    b = data["baselines"]
+def render(data) -> str:
+    b, paper = data["baselines"], data["paper"]
+    hover_condition, cruise_condition = data["conditions"]["hover"], data["conditions"]["cruise"]
     lines = ["# Section aerodynamics (issue 13): thin airfoil vs section data vs C81", "",
              "Regenerate: `python results/make_airfoil_sections.py` (numbers below written from "
              "`airfoil_sections.json`). Baseline design of `problems/xv15.yaml`, Peters–He "
              "inflow, no tip loss.", "",
-             "| model | hover F_M (C_T/sigma 0.13) | cruise eta | collective hover / cruise (deg) "
+             f"| model | hover F_M (C_T/sigma {hover_condition['ct_sigma']:g}) | cruise eta | "
+             "collective hover / cruise (deg) "
              "| tip elastic twist hover / cruise (deg) |", "|---|---|---|---|---|"]
     for m in MODELS:
         r = b[m]
         lines.append(f"| {m} | {r['figure_of_merit']:.4f} | {r['eta']:.4f} | "
                      f"{r['collective_hover_deg']:.2f} / {r['collective_cruise_deg']:.2f} | "
                      f"{r['tip_twist_hover_deg']:.2f} / {r['tip_twist_cruise_deg']:.2f} |")
-    lines.append(f"| paper (its stated model) | {PAPER['figure_of_merit']} | {PAPER['eta']} | "
+    lines.append(f"| paper (its stated model) | {paper['figure_of_merit']} | {paper['eta']} | "
                  "| |")
-    lines.append(f"| full-scale test (paper's quote) | {PAPER['test_figure_of_merit']} | | | |")
+    lines.append(f"| full-scale test (paper's quote) | {paper['test_figure_of_merit']} | | | |")
     lines += ["", "## Angle of attack and stall margin along the span (section data)", "",
               "| r/R | hover alpha (deg) | hover M | hover c_l/c_l,max | cruise alpha (deg) | "
               "cruise M | cruise c_l/c_l,max |", "|---|---|---|---|---|---|---|"]
@@ -179,7 +184,7 @@ def _markdown(data) -> str:
     lines += ["", f"Highest c_l/c_l,max in hover: {peak_h['cl_over_cl_max']:.3f} at r/R "
               f"{peak_h['r_R']:.3f} (alpha {peak_h['alpha_deg']:.2f} deg, M "
               f"{peak_h['mach']:.3f}).", "",
-              "## Hover F_M against C_T/sigma (565 rpm)", "",
+              f"## Hover F_M against C_T/sigma ({hover_condition['rpm']:g} rpm)", "",
               "| C_T/sigma | thin airfoil | section data |", "|---|---|---|"]
     sweep = data["hover_sweep"]
     for t, s in zip(sweep["thin_airfoil"], sweep["section_data"], strict=True):
@@ -187,7 +192,7 @@ def _markdown(data) -> str:
             return f"{r['figure_of_merit']:.4f}" if r["converged"] else "not converged"
         lines.append(f"| {t['ct_sigma']:.2f} | {f(t)} | {f(s)} |")
     sd = [r for r in sweep["section_data"] if r["converged"]]
-    root = [p for p in hover if p["r_R"] < 0.33]
+    root = [p for p in hover if p["r_R"] < data["root_r_R"]]
     root_alpha = (min(p["alpha_deg"] for p in root), max(p["alpha_deg"] for p in root))
     root_ratio = min(p["cl_over_cl_max"] for p in root)
     best = max(sd, key=lambda r: r["figure_of_merit"])
@@ -196,9 +201,9 @@ def _markdown(data) -> str:
               "(`airfoil_sections.png`).", "",
               "## Reading these numbers", "",
               "* The section-data model (rotornlp/aero/sections.py; coefficients from "
-              "tools/fit_airfoils.py: NeuralFoil with transition forced at 5 % chord for the "
-              "8-18 % sections, c_l,max from Abbott & von Doenhoff, the 28 % and 35 % root "
-              "sections extrapolated) lowers the hover F_M by "
+              "tools/fit_airfoils.py: NeuralFoil with transition forced near the leading edge "
+              "for the thinner sections, c_l,max from Abbott & von Doenhoff, the thickest root "
+              "sections extrapolated; /work/shared/data/xv15_airfoils.md) lowers the hover F_M by "
               f"{b['thin_airfoil']['figure_of_merit'] - b['section_data']['figure_of_merit']:.4f}"
               " and the cruise eta by "
               f"{b['thin_airfoil']['eta'] - b['section_data']['eta']:.4f}: profile drag rising "
@@ -206,39 +211,46 @@ def _markdown(data) -> str:
               "drag rise at the cruise tip, and the nose-down c_m0 that turns the elastic twist "
               "of the CUS blade nose-down. Nothing here is tuned to the rotor test.",
               "* The angle of attack saw-tooth along the span is the element-constant built-in "
-              "twist of the 12-element model (pitch constant within an element, inflow angle "
+              "twist of the beam elements (pitch constant within an element, inflow angle "
               "falling with r): with a section that stalls, the stall margin is set at each "
               "element's outboard end.",
-              f"* In hover the root (r/R < 0.33, 24-35 % thick, alpha {root_alpha[0]:.1f}-"
-              f"{root_alpha[1]:.1f} deg) sits on the stall plateau (c_l/c_l,max >= "
-              f"{root_ratio:.2f}); the model holds c_l there up to 30 deg from zero lift "
-              "before the flat-plate blend (an ASSUMPTION standing in for the rotational stall "
-              "delay of a rotating root; a blend at 20 deg gave a second, stalled trim at "
-              "C_T/sigma 0.14).",
+              f"* In hover the thick root (r/R < {data['root_r_R']:g}, alpha "
+              f"{root_alpha[0]:.1f}-{root_alpha[1]:.1f} deg) sits on the stall plateau "
+              f"(c_l/c_l,max >= {root_ratio:.2f}); the model holds c_l there to a large angle "
+              "from zero lift before the flat-plate blend (an ASSUMPTION standing in for the "
+              "rotational stall delay of a rotating root; an earlier blend gave a second, "
+              "stalled trim in the hover sweep).",
               "* c81 differs from section_data by blending the tables' outputs by t/c where "
-              "section_data blends the coefficients, and by the tables' Mach spacing (0.05) in "
+              "section_data blends the coefficients, and by the tables' Mach spacing in "
               "the cruise-tip drag rise.",
               "* Not modelled: the Reynolds number of the condition (coefficients fitted at "
-              "hover Reynolds numbers; cruise at 25,000 ft has about half of them), tip loss "
-              "(another branch), 3-D stall delay.", ""]
+              f"hover Reynolds numbers; cruise at {cruise_condition['altitude_ft']:,} ft has "
+              "about half of them), tip loss "
+              "(another branch), three-dimensional stall delay.", ""]
     return "\n".join(lines)
 
 
-def main():
-    if "--from-json" in sys.argv:  # rewrite the md and png from the stored JSON
-        data = json.loads((HERE / "airfoil_sections.json").read_text(encoding="utf-8"))
-        (HERE / "airfoil_sections.md").write_text(_markdown(data), encoding="utf-8")
-        _plot(data, HERE / "airfoil_sections.png")
-        return
+def conditions() -> dict:
+    """C_T/sigma, rpm, airspeed and altitude of the conditions (problems/xv15.yaml)."""
+    doc = read_document(PROBLEM)
+    return {n: {k: doc["conditions"][n][k] for k in ("ct_sigma", "rpm", "airspeed_kt",
+                                                      "altitude_ft")}
+            for n in ("hover", "cruise")}
+
+
+def compute(out, quick=False, argv=()) -> None:
+    """The three baselines, the hover sweep and the test points -> out/airfoil_sections.json
+    and airfoil_sections.png."""
+    out = Path(out)
     t0 = time.perf_counter()
     data = {"baselines": baselines(), "hover_sweep": hover_sweep(), "test": test_points(),
-            "paper": PAPER}
+            "paper": PAPER, "conditions": conditions(), "root_r_R": ROOT_R_R}
     data["seconds"] = time.perf_counter() - t0
-    (HERE / "airfoil_sections.json").write_text(json.dumps(data, indent=1), encoding="utf-8")
-    (HERE / "airfoil_sections.md").write_text(_markdown(data), encoding="utf-8")
-    _plot(data, HERE / "airfoil_sections.png")
-    print((HERE / "airfoil_sections.md").read_text())
+    (out / "airfoil_sections.json").write_text(json.dumps(data, indent=1), encoding="utf-8")
+    _plot(data, out / "airfoil_sections.png")
 
 
 if __name__ == "__main__":
-    main()
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
