@@ -3,6 +3,7 @@
     python results/make_baseline_box.py            # writes baseline_box.{json,md}
     python results/make_baseline_box.py --write    # ... and rewrites the box and calibration
                                                    #     numbers in problems/xv15.yaml
+    python results/make_baseline_box.py --render   # baseline_box.md from the stored JSON
 
 1. Margins of the box in the problem file (2 mm skin clearance) under both airfoil envelopes
    (rotornlp.section.geometry: NACA 4-digit and NACA 64-series thickness forms).
@@ -31,13 +32,24 @@ import numpy as np
 
 from rotornlp.blade import BladeModel, baseline_design
 from rotornlp.problem import load_problem, read_document
-from rotornlp.section.geometry import BOX_MARGIN_NAMES, baseline_box, box_inside_airfoil_margins
+from rotornlp.section.geometry import (
+    BOX_MARGIN_NAMES,
+    baseline_box,
+    box_chord_fractions,
+    box_inside_airfoil_margins,
+)
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = HERE.parent / "problems" / "xv15.yaml"
 PERIMETER_PER_CHORD = 2.04  # CALIBRATION comment in xv15.yaml
-MASS_TARGET = 47.48  # kg, paper Table 1
-INERTIA_TARGET = 109.89  # kg m^2, paper Table 1
+INPUTS = ["baseline_box.json", "paper_values.json"]
+OUTPUT = "baseline_box.md"
+
+
+def paper_targets() -> tuple[float, float]:
+    """Blade mass (kg) and autorotational inertia (kg m^2) of paper Table 1."""
+    table = json.loads((HERE / "paper_values.json").read_text())["table_1"]
+    return table["blade_mass_kg"], table["autorotational_inertia_kg_m2"]
 
 
 def _mass_and_inertia(doc: dict, areal_density: float, lumped: float, chord) -> tuple:
@@ -67,7 +79,7 @@ def calibrate(doc: dict, chord) -> dict:
     d_rho = np.array(_mass_and_inertia(doc, 1.0, 0.0, chord)) - base
     d_lumped = np.array(_mass_and_inertia(doc, 0.0, 1.0, chord)) - base
     matrix = np.column_stack([d_rho, d_lumped])
-    rho, lumped = np.linalg.solve(matrix, np.array([MASS_TARGET, INERTIA_TARGET]) - base)
+    rho, lumped = np.linalg.solve(matrix, np.array(paper_targets()) - base)
     distributed = np.round(rho * PERIMETER_PER_CHORD * chord, 5)
     lumped_rounded = round(float(lumped), 4)
     d = copy.deepcopy(doc)
@@ -81,7 +93,7 @@ def calibrate(doc: dict, chord) -> dict:
             "autorotational_inertia_kg_m2": float(props.autorotational_inertia)}
 
 
-def compute() -> dict:
+def study() -> dict:
     doc = read_document(str(PROBLEM))
     problem = load_problem(doc)
     chord = np.asarray(problem.chord, dtype=float)
@@ -96,6 +108,7 @@ def compute() -> dict:
               for form in ("naca4", "naca64")}
     calibration = calibrate(_with_box(doc, rule64), chord)
     box = doc["section"]["box"]
+    front, _ = box_chord_fractions(np.asarray(rule64["width_m"]), box["center_x2_m"], chord)
     return {
         "r_R": (problem.element_midpoints / problem.radius).tolist(),
         "chord_m": chord.tolist(), "thickness_ratio": ratio.tolist(), "clearance_m": clearance,
@@ -107,11 +120,18 @@ def compute() -> dict:
             np.allclose(rule64["width_m"], box["width_m"], atol=1e-12)
             and np.allclose(rule64["height_m"], box["height_m"], atol=1e-12)),
         "calibration": calibration,
+        "perimeter_per_chord": PERIMETER_PER_CHORD,
+        "box_front_x_c": np.asarray(front, dtype=float).ravel().tolist(),
+        "box_width_per_chord": (np.asarray(rule64["width_m"]) / chord).tolist(),
+        "element": list(range(chord.size)),
     }
 
 
-def markdown(data: dict) -> str:
+def render(inputs: dict) -> str:
+    data, table_1 = inputs["baseline_box.json"], inputs["paper_values.json"]["table_1"]
     cal = data["calibration"]
+    front = min(data["box_front_x_c"])
+    width = sum(data["box_width_per_chord"]) / len(data["box_width_per_chord"])
     new = data["rule_naca64"]
     lines = [
         "# Baseline box under the NACA 64-series envelope, and the mass calibration",
@@ -133,7 +153,8 @@ def markdown(data: dict) -> str:
     for i, tc in enumerate(data["thickness_ratio"]):
         r = f"{data['r_R'][i]:.3f}"
         lines.append(
-            f"| {i} | {r} | {tc:.4f} | {1e3 * old4[i][0]:.2f} | {1e3 * old64[i][0]:.2f} | "
+            f"| {data['element'][i]} | {r} | {tc:.4f} | {1e3 * old4[i][0]:.2f} | "
+            f"{1e3 * old64[i][0]:.2f} | "
             f"{1e3 * new['height_m'][i]:.1f} | {1e3 * new['margins'][i][0]:.2f} | "
             f"{1e3 * new['margins'][i][1]:.2f} |")
     worst = min(m[0] for m in old64)
@@ -142,17 +163,19 @@ def markdown(data: dict) -> str:
         f"The naca4 box violates the 64-series clearance at {sum(m[0] < 0 for m in old64)} of "
         f"{len(old64)} elements (worst {1e3 * worst:.2f} mm; the skin itself is pierced where "
         f"the margin is below -{1e3 * data['clearance_m']:g} mm);"
-        " the 4-digit form is thicker than the 64-series ahead of x/c ~ 0.3, where the box's",
-        "front face (0.10c) is.",
+        " the 4-digit form is thicker than the 64-series over the front of the chord, where",
+        f"the box's front face ({front:.2f}c) is.",
         "",
-        "Rebuilt box (W unchanged, 0.30 c): H (m) = "
+        f"Rebuilt box (W unchanged, {width:.2f} c): H (m) = "
         + ", ".join(f"{h:.4f}" for h in new["height_m"]),
         "; walls (m) = " + ", ".join(f"{t:.5f}" for t in new["wall_thickness_m"]) + ".",
         "",
-        "## Fixed-mass calibration (paper Table 1: 47.48 kg, 109.89 kg m^2)",
+        f"## Fixed-mass calibration (paper Table 1: {table_1['blade_mass_kg']:g} kg, "
+        f"{table_1['autorotational_inertia_kg_m2']:g} kg m^2)",
         "",
         f"* areal density rho_s = {cal['areal_density_kg_m2']:.4f} kg/m^2 (distributed mass "
-        f"rho_s 2.04 c), lumped root mass M = {cal['lumped_mass_kg_exact']:.4f} kg",
+        f"rho_s {data['perimeter_per_chord']:g} c), lumped root mass M = "
+        f"{cal['lumped_mass_kg_exact']:.4f} kg",
         f"* as written (rounded): blade mass {cal['blade_mass_kg']:.4f} kg, autorotational "
         f"inertia {cal['autorotational_inertia_kg_m2']:.4f} kg m^2",
     ]
@@ -195,13 +218,19 @@ def write_problem(data: dict) -> None:
     PROBLEM.write_text(text)
 
 
-def main() -> None:
-    data = compute()
-    (HERE / "baseline_box.json").write_text(json.dumps(data, indent=1))
-    (HERE / "baseline_box.md").write_text(markdown(data))
-    if "--write" in sys.argv[1:]:
+def compute(out, quick=False, argv=()) -> None:
+    """The margins, the rule and the calibration -> out/baseline_box.json; ``--write`` (argv)
+    also rewrites the box and calibration numbers in problems/xv15.yaml."""
+    unknown = [a for a in argv if a != "--write"]
+    if unknown:
+        raise SystemExit(f"make_baseline_box.py: unknown options {' '.join(unknown)}")
+    data = study()
+    (Path(out) / "baseline_box.json").write_text(json.dumps(data, indent=1))
+    if "--write" in argv:
         write_problem(data)
 
 
 if __name__ == "__main__":
-    main()
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))

@@ -54,6 +54,7 @@ ALLOWED: dict[str, dict[str, str]] = {
         "1e-3": "bench_sweep: and to 1e-3 deg in the ply angle",
         "5": "load average over 1/5/15 min (a label)", "15": "load average over 1/5/15 min",
     },
+    "baseline_box.md": {"64": "the name of the airfoil family, NACA 64-series"},
     "fe_section.md": {
         "4": "the order of the classical 4x4 stiffness matrix",
         "6": "the order of the Timoshenko 6x6 matrix; the [-15]6 layup of the published case",
