@@ -1,6 +1,7 @@
 """Prandtl tip loss on Peters–He beside an independent blade-element/momentum (BEM) method.
 
-    python results/make_tip_loss_bem.py      # ~3 minutes
+    python results/make_tip_loss_bem.py            # ~3 minutes
+    python results/make_tip_loss_bem.py --render   # tip_loss_bem.md from the stored JSON
 
 writes ``tip_loss_bem.json`` (every number), ``tip_loss_bem.md`` (tables written from the
 JSON) and ``tip_loss_bem.png`` (spanwise induced inflow, Peters–He vs BEM, hover and cruise,
@@ -38,6 +39,10 @@ from rotornlp.problem import load_problem  # noqa: E402
 
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 ANNULI = 200
+STIFF_COMPLIANCE_FACTOR = 1e-6  # tests/test_tip_loss_bem.py stiff_peters_he
+ELASTIC_AIRFOIL = "thin_airfoil"  # the elastic baseline: the paper's airfoil model
+INPUTS = ["tip_loss_bem.json"]
+OUTPUT = "tip_loss_bem.md"
 BEM_VARIANTS = [  # (key, tip_loss, swirl, momentum)
     ("bem_noswirl", False, False, "mean"),
     ("bem_swirl", False, True, "mean"),
@@ -51,7 +56,8 @@ BEM_VARIANTS = [  # (key, tip_loss, swirl, momentum)
 def elastic_baseline() -> dict:
     out = {}
     for tip_loss in ("none", "prandtl"):
-        res = solve_analysis(load_problem(PROBLEM, [f"inflow.tip_loss={tip_loss}"]))
+        res = solve_analysis(load_problem(PROBLEM, [f"inflow.tip_loss={tip_loss}",
+                                                    f"airfoil.model={ELASTIC_AIRFOIL}"]))
         h, c = res.conditions["hover"].outputs, res.conditions["cruise"].outputs
         out[tip_loss] = {"figure_of_merit": h["figure_of_merit"], "eta": c["eta"],
                          "alpha_075_hover_deg": h["alpha_075_deg"],
@@ -138,17 +144,19 @@ def _fmt(value, digits=4):
     return "—" if value is None else f"{value:.{digits}f}"
 
 
-def markdown(data: dict) -> str:
-    el = data["elastic_baseline"]
+def render(data: dict) -> str:
+    el, setup = data["elastic_baseline"], data["setup"]
+    stiff = f"compliances x {setup['stiff_compliance_factor']:.0e}, precone 0"
     lines = [
         "# Prandtl tip loss on Peters–He, beside an independent BEM",
         "",
         "Regenerate: `python results/make_tip_loss_bem.py` (numbers in `tip_loss_bem.json`,",
         "figure `tip_loss_bem.png`). Model: rotornlp.aero.tip_loss (the blade sees",
         "lambda_disk / F, F from the disk-mean helix angle); BEM: tests/bem_reference.py",
-        f"({ANNULI} annuli, brentq per annulus, no rotornlp aerodynamics).",
+        f"({setup['annuli']} annuli, brentq per annulus, no rotornlp aerodynamics).",
         "",
-        "## Elastic baseline (problems/xv15.yaml, thin airfoil, c_d0 0.008)",
+        f"## Elastic baseline (problems/xv15.yaml, "
+        f"{setup['elastic_baseline_airfoil_model'].replace('_', ' ')}, c_d0 {setup['cd0']:g})",
         "",
         "| tip loss | hover F_M | cruise eta | alpha 0.75R hover / cruise (deg) |",
         "|---|---|---|---|",
@@ -160,7 +168,7 @@ def markdown(data: dict) -> str:
     d_fm = el["none"]["figure_of_merit"] - el["prandtl"]["figure_of_merit"]
     d_eta = el["none"]["eta"] - el["prandtl"]["eta"]
     lines += ["", f"Tip loss costs {d_fm:.4f} of hover F_M and {d_eta:.4f} of cruise eta.", "",
-              "## Stiff blade (compliances x 1e-6, precone 0): Peters–He vs BEM at equal thrust",
+              f"## Stiff blade ({stiff}): Peters–He vs BEM at equal thrust",
               "", "Metric: F_M in hover, eta in cruise.", "",
               "| model | hover | cruise |", "|---|---|---|"]
     rows = [("Peters–He, no tip loss", "peters_he", "none"),
@@ -200,7 +208,7 @@ def markdown(data: dict) -> str:
         lines.append(f"* {label}: {cells[0]} / {cells[1]}")
     est = data["hover"]["effective_radius_estimate"]
     lines += [
-        f"* effective-radius estimate of the hover drop (B = 1 - sqrt(2 C_T)/Q = {est['B']:.4f},"
+        f"* effective-radius estimate of the hover drop (`B = 1 - sqrt(2 C_T)/Q` = {est['B']:.4f},"
         f" induced power / B): {est['drop']:.4f}",
         "",
         f"Cruise Omega R / V = {data['cruise']['omega_R_over_V']:.3f}.",
@@ -231,8 +239,8 @@ def markdown(data: dict) -> str:
         "* The size of the tip loss depends on the momentum form. Annulus mean",
         "  v_mean = F v_blade in both mass flow and momentum (what Peters–He + lambda/F is, the",
         f"  consistent form): hover drop {mean_drop[0]:.4f}; the textbook blade-velocity form",
-        f"  dT = 4 pi r rho F (V + v_b) v_b: {blade_drop[0]:.4f}. The data file's 'about 0.02 of",
-        "  hover F_M' is the size of the textbook form; the effective-radius estimate "
+        f"  `dT = 4 pi r rho F (V + v_b) v_b`: {blade_drop[0]:.4f}. The data file's estimate of",
+        "  the hover F_M loss is the size of the textbook form; the effective-radius estimate "
         f"({est['drop']:.4f})",
         "  is closer to the mean form. In cruise, where V dominates the mass flow, the forms",
         f"  give {mean_drop[1]:.4f} and "
@@ -244,18 +252,20 @@ def markdown(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main() -> None:
+def compute(out, quick=False, argv=()) -> None:
+    """The elastic baseline and both conditions -> out/tip_loss_bem.json, tip_loss_bem.png."""
+    from rotornlp.problem import read_document
+
     data = {"elastic_baseline": elastic_baseline(),
-            "hover": condition("hover"), "cruise": condition("cruise")}
-    (HERE / "tip_loss_bem.json").write_text(json.dumps(data, indent=1))
-    (HERE / "tip_loss_bem.md").write_text(markdown(data))
-    figure(data, HERE / "tip_loss_bem.png")
+            "hover": condition("hover"), "cruise": condition("cruise"),
+            "setup": {"annuli": ANNULI, "stiff_compliance_factor": STIFF_COMPLIANCE_FACTOR,
+                      "elastic_baseline_airfoil_model": ELASTIC_AIRFOIL,
+                      "cd0": read_document(PROBLEM)["airfoil"]["cd0"]}}
+    (Path(out) / "tip_loss_bem.json").write_text(json.dumps(data, indent=1))
+    figure(data, Path(out) / "tip_loss_bem.png")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) > 1 and sys.argv[1] == "--markdown":
-        loaded = json.loads((HERE / "tip_loss_bem.json").read_text())
-        (HERE / "tip_loss_bem.md").write_text(markdown(loaded))
-        figure(loaded, HERE / "tip_loss_bem.png")
-    else:
-        main()
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
