@@ -1,13 +1,16 @@
 """Cost of the command-line jobs (issue 15): results/perf_benchmark.{json,md}.
 
     python results/make_perf_benchmark.py             # runs python -m rotornlp.bench jobs scaling
-    python results/make_perf_benchmark.py --md-only   # the .md again from the stored .json
+    python results/make_perf_benchmark.py --render    # the .md again from the stored .json
     python results/make_perf_benchmark.py --ab-base DIR   # main job of an older tree vs this
+    python results/make_perf_benchmark.py --merge A.json B.json   # records of separate runs
 
 The JSON is the record of ``python -m rotornlp.bench jobs scaling --json
 results/perf_benchmark.json`` (every case: command, wall time, peak RSS, exit status, load
 averages at its start and end, the result.json timing split); the Markdown tables are written
-from it, never typed.
+from it, never typed. A ``perf_benchmark.json`` without ``benchmarks`` records that the
+benchmark has not been run (its ``note`` says why); the page then has the before/after table
+of ``perf_ab.json`` only.
 """
 
 from __future__ import annotations
@@ -20,9 +23,9 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-JSON = HERE / "perf_benchmark.json"
-MD = HERE / "perf_benchmark.md"
-AB = HERE / "perf_ab.json"
+INPUTS = ["perf_benchmark.json", "perf_ab.json"]
+WRITES = ["perf_benchmark.json", "perf_ab.json"]
+OUTPUT = "perf_benchmark.md"
 
 LABELS = {
     "main": "main job (`python -m rotornlp.solve problems/xv15.yaml`, post-check included)",
@@ -176,32 +179,48 @@ def markdown(record: dict) -> str:
     return "\n".join(out) + "\n"
 
 
-def ab_markdown(cases: list[dict]) -> str:
+def ab_markdown(cases: list[dict], cpus: int) -> str:
     out = ["## Main job before and after (one time window)", "",
            "Written by `results/make_perf_benchmark.py --ab-base DIR` from `perf_ab.json`: the "
            "main job of the tree in DIR (`before`) and of this tree (`after`), alternating, "
-           "each in its own process on the shared 2-core machine; its result.json split. "
+           f"each in its own process on the shared {cpus}-core machine; its result.json split. "
            "Under this load every number is many times its quiet value; the ratios are the "
            "result.", ""]
     return "\n".join(out + ab_table(cases)) + "\n"
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--md-only", action="store_true",
-                        help="only rewrite perf_benchmark.md from perf_benchmark.json")
+def render(data: dict) -> str:
+    """perf_benchmark.md from perf_benchmark.json and perf_ab.json (nothing run)."""
+    record, ab = data["perf_benchmark.json"], data["perf_ab.json"]
+    if "benchmarks" in record:
+        parts = [markdown(record)]
+    else:
+        parts = ["# Cost of the command-line jobs (issue 15)\n\n`perf_benchmark.json` records "
+                 f"no benchmark run ({record['note']}): `python results/make_perf_benchmark.py` "
+                 "runs `python -m rotornlp.bench jobs scaling` (tens of minutes on a quiet "
+                 "machine).\n"]
+    if ab.get("cases"):
+        parts.append(ab_markdown(ab["cases"], ab["cpus"]))
+    return "\n".join(parts)
+
+
+def compute(out, quick=False, argv=()) -> None:
+    """Run the benchmark (or merge records, or the before/after main job) -> out/*.json."""
+    parser = argparse.ArgumentParser(prog="make_perf_benchmark.py")
     parser.add_argument("--benchmarks", nargs="*", default=["jobs", "scaling"])
     parser.add_argument("--merge", nargs="+", metavar="JSON",
                         help="combine the records of separate bench runs (e.g. jobs and "
                              "scaling run at the same time) into perf_benchmark.json")
     parser.add_argument("--ab-base", metavar="DIR",
-                        help="also run the before/after main job against the tree in DIR")
-    args = parser.parse_args()
+                        help="only the before/after main job against the tree in DIR "
+                             "(perf_ab.json)")
+    args = parser.parse_args(list(argv))
+    out = Path(out)
     if args.ab_base:
-        AB.write_text(json.dumps({"base_tree": args.ab_base,
-                                  "cases": run_ab(Path(args.ab_base))}, indent=2) + "\n")
-        args.md_only = True
-    if args.merge:
+        (out / "perf_ab.json").write_text(json.dumps(
+            {"base_tree": args.ab_base, "cpus": os.cpu_count(),
+             "cases": run_ab(Path(args.ab_base))}, indent=2) + "\n")
+    elif args.merge:
         records = [json.loads(Path(p).read_text()) for p in args.merge]
         merged = dict(records[0])
         merged["command"] = "; ".join(r["command"] for r in records)
@@ -210,23 +229,18 @@ def main() -> int:
         merged["load_average_end"] = records[-1].get("load_average_end")
         merged["finished_utc"] = max(r.get("finished_utc", "") for r in records)
         merged["benchmarks"] = {k: v for r in records for k, v in r["benchmarks"].items()}
-        JSON.write_text(json.dumps(merged, indent=2) + "\n")
-    elif not args.md_only:
-        subprocess.run([sys.executable, "-m", "rotornlp.bench", *args.benchmarks,
-                        "--json", str(JSON)], check=True, cwd=HERE.parent)
-    parts = []
-    if JSON.exists():
-        parts.append(markdown(json.loads(JSON.read_text())))
+        (out / "perf_benchmark.json").write_text(json.dumps(merged, indent=2) + "\n")
     else:
-        parts.append("# Cost of the command-line jobs (issue 15)\n\nNo `perf_benchmark.json` "
-                     "yet: `python results/make_perf_benchmark.py` runs `python -m "
-                     "rotornlp.bench jobs scaling` (tens of minutes on a quiet machine).\n")
-    if AB.exists():
-        parts.append(ab_markdown(json.loads(AB.read_text())["cases"]))
-    MD.write_text("\n".join(parts))
-    print(f"written: {MD}")
-    return 0
+        subprocess.run([sys.executable, "-m", "rotornlp.bench", *args.benchmarks,
+                        "--json", str((out / "perf_benchmark.json").resolve())],
+                       check=True, cwd=HERE.parent)
+    for name in WRITES:  # the page renders from both; one not measured here is "not run"
+        if not (out / name).exists():
+            (out / name).write_text(json.dumps({"status": "not run", "note": "not measured",
+                                                "cases": []}) + "\n")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
