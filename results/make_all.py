@@ -44,6 +44,14 @@ ORDER = (
     "make_pareto",
     "make_nested",
     "make_sweep_benchmark",
+    "make_airfoil_sections",
+    "make_tip_loss_bem",
+    "make_baseline_box",           # no --write here: problems/xv15.yaml is not rewritten
+    "make_alpha_span",
+    "make_multistart",
+    "make_guard_sensitivity",
+    "make_whirl_elastic",          # its designs: couplings, sand_studies, stability_* JSON
+    "make_perf_benchmark",         # the timing benchmark last (python -m rotornlp.bench)
 )
 LAST = ("make_paper_comparison",)  # assembled from the JSON of the studies above
 
