@@ -27,6 +27,7 @@ from rotornlp.blade import baseline_design, design_from_dict
 from rotornlp.model import RotorModel
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
+from rotornlp.report_design import format_angles
 from rotornlp.stability import stability_check
 from rotornlp.stability.constraint import post_check, rows_needed
 from rotornlp.stability.fan import fan_diagram, fan_markdown, plot_fan_diagram
@@ -182,7 +183,7 @@ def markdown(data: dict) -> str:
             lines += [f"Best design reached (not reported as an optimum): objective "
                       f"{best['objective']:.6f}, largest real part "
                       f"{best['max_real_part']:+.5f} 1/s, ply "
-                      f"{best['design']['ply_angle_deg']}; its tracked modes:", "",
+                      f"{format_angles(best['design']['ply_angle_deg'])} deg; its tracked modes:", "",
                       "| condition | mode | freq (/rev) | distance (/rev) |",
                       "|---|---|---|---|"]
             for m in end:
@@ -192,11 +193,11 @@ def markdown(data: dict) -> str:
         rep = run["reported"]
         k = rep["kkt_scaled"]
         lines += [f"Unconstrained objective {run['unconstrained']['objective']:.6f} (ply "
-                  f"{run['unconstrained']['design']['ply_angle_deg']}); reported objective "
-                  f"{rep['objective']:.6f} (ply {rep['design']['ply_angle_deg']}), stable "
+                  f"{format_angles(run['unconstrained']['design']['ply_angle_deg'])} deg); reported objective "
+                  f"{rep['objective']:.6f} (ply {format_angles(rep['design']['ply_angle_deg'])} deg), stable "
                   f"{run['stable']}, max Re hover {run['max_real_part']['hover']:+.5f} / cruise "
                   f"{run['max_real_part']['cruise']:+.5f} 1/s, whirl flutter "
-                  f"{run['whirl_flutter_kt']} kt; KKT (scaled) stationarity "
+                  f"{run['whirl_flutter_kt']:.1f} kt; KKT (scaled) stationarity "
                   f"{k['stationarity']:.1e}, feasibility {k['primal_infeasibility']:.1e}, "
                   f"complementarity {k['complementarity']:.1e}.", "",
                   "Post-check of the reported design (modes named by type and order):", "",
