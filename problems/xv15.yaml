@@ -309,12 +309,14 @@ constraints:
   # baseline's tip value (2.8 deg hover) and half the built-in twist range (~33 deg); beyond
   # it the blade's shape in flight is set by the loads rather than by its manufacture.
   elastic_twist_max_deg: 15.0
-  # ASSUMPTION: first collective torsion frequency >= 3.0/rev in every condition, by the
-  # Rayleigh static-deflection estimate of rotornlp.guards (baseline: 3.61/rev hover,
-  # 4.29/rev cruise; the collapsed design: 1.03/rev). Keeps torsion clear of the 1/rev and
-  # 2/rev airloads and forbids a torsional hinge; the eigenvalue frequencies are reported by
-  # the stability post-check (frequency_placement below).
-  torsion_frequency_min_per_rev: 3.0
+  # ASSUMPTION: first collective torsion frequency >= 2.5/rev in every condition, by the
+  # Rayleigh static-deflection estimate of rotornlp.guards (baseline box of this file: 2.69/rev
+  # hover, 3.09/rev cruise; the collapsed design: 1.03/rev). Midway between the 2/rev and
+  # 3/rev airloads, it forbids a torsional hinge; the eigenvalue frequencies are reported by
+  # the stability post-check (frequency_placement below). (3.0/rev, chosen on the earlier
+  # 4-digit-envelope box where the baseline estimate was 3.61/rev, makes this baseline and
+  # every ply-only study infeasible.)
+  torsion_frequency_min_per_rev: 2.5
   # ASSUMPTION: collective pitch at 0.75R within the range a pitch-change system sets,
   # -10 .. 65 deg (baseline 9.0 deg hover, 48.2 deg cruise at 300 kt): no wrap-around.
   collective_075_range_deg: [-10.0, 65.0]

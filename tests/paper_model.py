@@ -26,3 +26,20 @@ MAIN_OVERRIDES = [
     "inflow.tip_loss=none",
     "airfoil.model=thin_airfoil",
 ]
+
+
+#: the paper's problem as posed on that problem file: its model (above) and its constraints --
+#: Tsai-Wu at the root only, none of the design guards of issue 14, no structural damping in
+#: the perturbation equations, stability a post-check (rotornlp reproduces the stored
+#: results of the paper's studies with these)
+PAPER_PROBLEM = MAIN_OVERRIDES + [
+    "constraints.tsai_wu_elements=root",
+    "constraints.elastic_twist_max_deg=null",
+    "constraints.torsion_frequency_min_per_rev=null",
+    "constraints.collective_075_range_deg=null",
+    "constraints.stability.structural_damping.damping_ratio=0",
+    "constraints.stability.enforce=false",
+]
+
+#: the same as command-line arguments (--set PATH=VALUE ...)
+PAPER_SET = [arg for item in PAPER_PROBLEM for arg in ("--set", item)]

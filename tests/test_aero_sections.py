@@ -267,9 +267,13 @@ def test_bad_airfoil_input_names_the_path():
 # ---- the rotor --------------------------------------------------------------------------------
 def test_thin_airfoil_setting_reproduces_the_stored_baseline():
     # reference: results/pareto.json (baseline F_M and eta of the stored studies, written on
-    # main before the section-data model existed), not a re-run of this code
+    # main before the section-data model existed), not a re-run of this code. The paper's
+    # model is the thin airfoil AND no tip loss, on the baseline box of that time (4-digit
+    # envelope, its calibration): tests/paper_model.py
+    from paper_model import MAIN_OVERRIDES
+
     stored = json.loads((ROOT / "results" / "pareto.json").read_text())["baseline"]
-    result = rotornlp.load(str(PROBLEM), ["airfoil.model=thin_airfoil"]).analyze()
+    result = rotornlp.load(str(PROBLEM), MAIN_OVERRIDES).analyze()
     metrics = result.metrics
     assert metrics["hover"] == pytest.approx(stored["figure_of_merit"], abs=1e-8)
     assert metrics["cruise"] == pytest.approx(stored["eta"], abs=1e-8)

@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from paper_model import PAPER_PROBLEM
 
 import rotornlp  # noqa: E402
 from rotornlp import api  # noqa: E402
@@ -26,7 +27,7 @@ from rotornlp.problem import load_problem  # noqa: E402
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 FAST = PAPER + ["inflow.radial_states=6", "design.study=ply"]

@@ -17,6 +17,7 @@ import sys
 
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM, PAPER_SET
 
 import rotornlp
 from rotornlp import solve
@@ -26,7 +27,7 @@ from rotornlp.problem import load_problem
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 
@@ -68,7 +69,7 @@ def test_cli_optimization_goes_through_rotorproblem_optimize(recorded, tmp_path,
                                                              expected, capsys):
     calls, status = recorded
     out = tmp_path / "out"
-    code = solve.main([PROBLEM, "--set", PAPER[0],
+    code = solve.main([PROBLEM, *PAPER_SET,
                        "--quiet", "--set", "design.study=ply", "--out", str(out),
                        *args])
     assert code == 0
@@ -90,12 +91,12 @@ def test_cli_optimization_goes_through_rotorproblem_optimize(recorded, tmp_path,
 def test_cli_exit_status_follows_the_result_status(recorded, tmp_path, result_status, code):
     calls, status = recorded
     status[0] = result_status
-    assert solve.main([PROBLEM, "--set", PAPER[0], "--quiet", "--out", str(tmp_path / "o")]) == code
+    assert solve.main([PROBLEM, *PAPER_SET, "--quiet", "--out", str(tmp_path / "o")]) == code
 
 
 def test_cli_progress_goes_to_stderr(recorded, tmp_path):
     calls, _ = recorded
-    solve.main([PROBLEM, "--set", PAPER[0], "--out", str(tmp_path / "o")])
+    solve.main([PROBLEM, *PAPER_SET, "--out", str(tmp_path / "o")])
     kwargs = calls[0][3]
     assert kwargs["progress"] is sys.stderr
     # Ipopt's iteration lines come through its intermediate callback (rotornlp.ipopt_monitor)
@@ -111,7 +112,7 @@ def test_cli_design_from_analyzes_the_stored_design_from_its_states(recorded, tm
     states = {"hover": [1.0, 2.0]}
     path = tmp_path / "stored.json"
     path.write_text(json.dumps({"mode": "optimization", "design": design, "states": states}))
-    assert solve.main([PROBLEM, "--set", PAPER[0],
+    assert solve.main([PROBLEM, *PAPER_SET,
                        "--quiet", "--analysis", "--design-from", str(path),
                        "--out", str(tmp_path / "re")]) == 3  # the recorded failed analysis
     (name, _, args, kwargs), = calls
@@ -134,7 +135,7 @@ def test_cli_design_from_bad_files_are_bad_input(tmp_path, capsys, content, mess
     if content is not None:
         path.write_text(content)
     out = tmp_path / "re"
-    code = solve.main([PROBLEM, "--set", PAPER[0],
+    code = solve.main([PROBLEM, *PAPER_SET,
                        "--quiet", "--analysis", "--design-from", str(path),
                        "--out", str(out)])
     err = capsys.readouterr().err.strip().splitlines()
@@ -145,7 +146,7 @@ def test_cli_design_from_bad_files_are_bad_input(tmp_path, capsys, content, mess
 
 
 def test_check_report_is_the_cli_check(capsys):
-    assert solve.main([PROBLEM, "--set", PAPER[0],
+    assert solve.main([PROBLEM, *PAPER_SET,
                        "--check", "--set", "design.study=ply_twist"]) == 0
     printed = capsys.readouterr().out
     rotor = rotornlp.load(PROBLEM, PAPER + ["design.study=ply_twist"])
@@ -191,7 +192,7 @@ def test_nested_cli_gets_the_stability_post_check(tmp_path):
     from rotornlp.stability import collective_system, cyclic_system, modes
 
     out = tmp_path / "nested"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, *PAPER_SET,
                           "--out", str(out),
                           "--quiet", "--set", "design.study=ply", "--strategy",
                           "nested-exact"], capture_output=True, text=True, timeout=600)

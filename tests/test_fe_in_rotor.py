@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.errors import ProblemError
@@ -11,7 +12,7 @@ from rotornlp.problem import load_problem
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 

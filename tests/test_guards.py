@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 import pytest
 import scipy.linalg
+from paper_model import MAIN_OVERRIDES
 
 from rotornlp.analysis import equilibrium_check, solve_analysis
 from rotornlp.blade import baseline_design, design_from_dict
@@ -170,18 +171,20 @@ def test_torsion_frequency_baseline_against_finite_elements():
 
 @pytest.fixture(scope="module")
 def collapsed():
-    problem = load_problem(PROBLEM)
+    # the collapsed design and its states were computed on the problem file of that time
+    # (thin airfoil, no tip loss, its fixed-mass calibration: tests/paper_model.py), with the
+    # guards of today's file on
+    problem = load_problem(PROBLEM, overrides=MAIN_OVERRIDES)
     data = json.loads(COLLAPSED.read_text())
     return problem, data
 
 
-def test_collapsed_design_violates_the_guards(collapsed, sand):
+def test_collapsed_design_violates_the_guards(collapsed):
     """The issue's design at its optimizer equilibrium: the torsion-frequency estimate is
     ~1/rev (< 3), the elastic twist is -146 deg (Rodrigues component beyond 2 tan(7.5 deg))
     and the collective 153 deg (> 65): each guard row is violated."""
     problem, data = collapsed
-    _, sandp, _, _ = sand
-    full = SandProblem(problem, model=sandp.model)
+    full = SandProblem(problem)
     design = design_from_dict(problem, data["design"])
     w = np.zeros(full.n_w)
     from rotornlp.blade import free_vector

@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM, PAPER_SET
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
@@ -24,7 +25,7 @@ from rotornlp.problem import load_problem
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 
@@ -161,7 +162,7 @@ def test_cli_time_limit_reports_best_feasible_never_optimal(tmp_path):
     initial design, which is feasible, so that is the best feasible design; status
     time_limit, exit 3, no 'design' block (nothing is presented as an optimum)."""
     out = tmp_path / "cap"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, *PAPER_SET,
                           "--out", str(out),
                           "--quiet", "--set", "design.study=ply", "--strategy", "nested-fd",
                           "--time-limit", "0.001"], capture_output=True, text=True, timeout=600)
@@ -182,7 +183,7 @@ def test_cli_time_limit_reports_best_feasible_never_optimal(tmp_path):
     (["--strategy", "nested-exact", "--analysis"], "--strategy"),
 ])
 def test_cli_strategy_options_refused_where_meaningless(tmp_path, args, path):
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, *PAPER_SET,
                           "--out",
                           str(tmp_path / "x"), "--quiet", *args],
                          capture_output=True, text=True, timeout=120)

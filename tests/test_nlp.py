@@ -13,6 +13,7 @@ import sys
 
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM, PAPER_SET
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
@@ -21,7 +22,7 @@ from rotornlp.problem import load_problem
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 
@@ -98,12 +99,12 @@ def test_objective_gradient_matches_nested_finite_differences(ply_optimum):
 
 
 def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
-    """The 73-variable optimum: KKT certificate, constraint report, stability post-check and
-    re-analysis. The post-check decides the status: exit 0 "optimal" only when it finds the
-    optimum stable, else exit 3 "unstable" -- and then the stability block itself must show
-    a real part above the limit or a whirl-flutter speed below the requirement."""
+    """The main job (problems/xv15.yaml as shipped: the 73 variables, section data, tip loss,
+    strength everywhere, the guards, stability enforced): issue 14 asks that it ends exit 0
+    "optimal" and stable, with its KKT certificate, the guards met and one equilibrium; and
+    that a re-analysis of the stored design reproduces it."""
     out = tmp_path / "opt"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM,
                           "--out", str(out),
                           "--quiet"], capture_output=True, text=True, timeout=600)
     assert "Traceback" not in run.stderr
@@ -111,15 +112,10 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
     assert result["mode"] == "optimization"
     stability = result["stability"]
     worst = max(stability[n]["max_real_part"] for n in ("hover", "cruise"))
-    if stability["stable"]:
-        assert run.returncode == 0, run.stderr
-        assert result["status"] == "optimal"
-        assert worst <= stability["max_real_part_limit"]
-    else:
-        assert run.returncode == 3, run.stderr
-        assert result["status"] == "unstable"
-        assert (worst > stability["max_real_part_limit"]
-                or not stability["whirl_flutter"]["stable"])
+    assert run.returncode == 0, run.stderr
+    assert result["status"] == "optimal"
+    assert stability["stable"] and worst <= stability["max_real_part_limit"]
+    assert stability["whirl_flutter"]["stable"]
     assert "## Aeroelastic stability" in (out / "report.md").read_text()
     assert len(result["design"]["twist_deg"]) == 12
     kkt = result["kkt"]["scaled"]
@@ -137,11 +133,10 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
         twist = np.abs(result["conditions"][c]["elastic_twist"]["deg"])
         assert twist.max() <= 15.0 * (1 + 1e-6)
         assert -10.0 - 1e-6 <= result["conditions"][c]["collective_deg"] <= 65.0 + 1e-6
-    if result["status"] == "optimal":
-        assert result["equilibrium"]["unique"]
-        assert abs(result["equilibrium"]["difference"]) <= 1e-6
+    assert result["equilibrium"]["unique"]
+    assert abs(result["equilibrium"]["difference"]) <= 1e-6
     re_out = tmp_path / "re"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM,
                           "--analysis",
                           "--design-from", str(out / "result.json"), "--out", str(re_out),
                           "--quiet"], capture_output=True, text=True, timeout=600)
@@ -152,7 +147,7 @@ def test_full_problem_cli_optimum_and_reanalysis(tmp_path):
 
 def test_solver_failure_is_reported_not_presented(tmp_path):
     out = tmp_path / "fail"
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, *PAPER_SET,
                           "--out", str(out),
                           "--quiet", "--set", "design.study=ply",
                           "--set", "solver.ipopt.max_iter=1"],

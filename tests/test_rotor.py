@@ -9,6 +9,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM
 from scipy.optimize import brentq
 
 from rotornlp.analysis import solve_analysis, solve_condition
@@ -18,7 +19,7 @@ from rotornlp.problem import load_problem, read_document
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 

@@ -17,6 +17,7 @@ import types
 import casadi as ca
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM
 
 from rotornlp.analysis import condition_solver, solve_analysis
 from rotornlp.blade import baseline_design
@@ -28,7 +29,7 @@ from rotornlp.problem import RPM, load_problem, read_document
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 FIXED = PAPER + ["design.study=custom", "design.free.ply_angle=false"]

@@ -20,7 +20,7 @@ from dataclasses import replace
 import casadi as ca
 import numpy as np
 import pytest
-from paper_model import MAIN_OVERRIDES
+from paper_model import MAIN_OVERRIDES, PAPER_PROBLEM, PAPER_SET
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
@@ -39,7 +39,7 @@ from rotornlp.stability.multiblade import cyclic_bilinear
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 # the scenarios below (critical mode, rows needed) were written for the earlier problem file:
@@ -176,7 +176,7 @@ def test_linearized_row_is_active_and_second_order_accurate(constrained):
 def test_cli_stability_flags_refused_where_meaningless(tmp_path, args, path):
     """Contradictory or meaningless stability flags are bad input: one line, exit 2,
     nothing written (checked before any solve)."""
-    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, "--set", PAPER[0],
+    run = subprocess.run([sys.executable, "-m", "rotornlp.solve", PROBLEM, *PAPER_SET,
                           "--out",
                           str(tmp_path / "x"), "--quiet", *args],
                          capture_output=True, text=True, timeout=120)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.beam.analysis import initial_guess
@@ -36,7 +37,7 @@ from rotornlp.stability import (
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 RADIUS, OMEGA = 5.0, 20.0
 MASS, EI_FLAP, EI_LAG, GJ, I11 = 10.0, 2.0e5, 8.0e5, 1.0e5, 0.01

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from paper_model import PAPER_PROBLEM
 
 from rotornlp.blade import baseline_design
 from rotornlp.model import RotorModel
@@ -33,7 +34,7 @@ from rotornlp.stability.whirl import (
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 RHO = 0.001496 * 14.593903 / FT**3  # kg/m^3
 RADIUS = 6.75 * FT

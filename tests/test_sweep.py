@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 import pytest
+from paper_model import PAPER_PROBLEM, PAPER_SET
 
 import rotornlp
 from rotornlp.errors import ProblemError
@@ -23,7 +24,7 @@ from rotornlp.sweep import grid, parse_values, run_point
 
 #: the paper's section model (thin airfoil, eq. 12/27): this module checks numbers of that model
 #: (problems/xv15.yaml defaults to airfoil.model: section_data)
-PAPER = ["airfoil.model=thin_airfoil"]
+PAPER = list(PAPER_PROBLEM)
 
 PROBLEM = "problems/xv15.yaml"
 
@@ -55,7 +56,7 @@ def test_a_failing_point_is_a_row_not_an_exception():
 def test_bad_command_lines_exit_2_before_anything_runs(tmp_path):
     for args in (["--param", "a.b"], ["--param", "conditions.hover.rmp", "--values", "1:2:2"],
                  ["--param", "section.layup.ply_angle_deg", "--values", "1:2"]):
-        run = subprocess.run([sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+        run = subprocess.run([sys.executable, "-m", "rotornlp.sweep", PROBLEM, *PAPER_SET,
                               *args, "--out",
                               str(tmp_path / "x")], capture_output=True, text=True, timeout=60)
         assert run.returncode == 2, run.stderr
@@ -67,7 +68,7 @@ def test_bad_command_lines_exit_2_before_anything_runs(tmp_path):
 def test_sweep_on_a_local_cluster_keeps_failed_points(tmp_path):
     out = tmp_path / "sweep"
     run = subprocess.run(
-        [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+        [sys.executable, "-m", "rotornlp.sweep", PROBLEM, *PAPER_SET,
          "--set", "inflow.radial_states=6",
          "--param", "section.layup.ply_angle_deg", "--values", "-10,20,100", "--workers", "2",
          "--out", str(out)], capture_output=True, text=True, timeout=600)
@@ -113,7 +114,7 @@ def test_sweep_sends_points_to_a_running_scheduler(tmp_path):
         assert dict(os.environ) == environment
         out = tmp_path / "remote"
         run = subprocess.run(
-            [sys.executable, "-m", "rotornlp.sweep", PROBLEM, "--set", PAPER[0],
+            [sys.executable, "-m", "rotornlp.sweep", PROBLEM, *PAPER_SET,
              "--set", "inflow.radial_states=6",
              "--param", "section.layup.ply_angle_deg", "--values", "5", "--scheduler",
              cluster.scheduler_address, "--quiet", "--out", str(out)],
