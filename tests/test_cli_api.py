@@ -236,6 +236,12 @@ def test_nested_cli_gets_the_stability_post_check(tmp_path):
     for name in ("hover", "cruise"):
         z = np.asarray(result["states"][name], dtype=float)
         cm = model.conditions[name]
-        real = max(m["real"] for system in (collective_system, cyclic_system)
-                   for m in modes(system(cm, z, props.structure, float(props.blade_mass))))
+        # the verdict covers every eigenvalue (numerically neutral ones as Re = 0):
+        # LinearSystem.info["max_real_part_all"], filled by modes()
+        real = -np.inf
+        for system in (collective_system, cyclic_system):
+            linear = system(cm, z, props.structure, float(props.blade_mass))
+            tracked = modes(linear)
+            real = max(real, linear.info["max_real_part_all"],
+                       max(m["real"] for m in tracked))
         assert real == pytest.approx(stability[name]["max_real_part"], abs=1e-6), name

@@ -27,6 +27,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from paper_model import PAPER_SET
 
 from rotornlp import solve
 
@@ -338,7 +339,9 @@ def test_analysis_beyond_stall_is_warned(tmp_path):
     angle of attack is far beyond the file's 10 deg stall limit: warned on stderr and in
     report.md."""
     out = tmp_path / "a"
-    status, _, err = _run(solve.main, [XV15, "--analysis", "--quiet", "--set",
+    # the thin airfoil (the paper's model) cannot stall, so a steady state exists at any
+    # thrust; the section-data model stalls and finds none at 0.29 (an analysis failure)
+    status, _, err = _run(solve.main, [XV15, "--analysis", "--quiet", *PAPER_SET, "--set",
                                        "conditions.hover.ct_sigma=0.29", "--out", str(out)])
     _record("--analysis ct_sigma 0.29", _classify(status, err))
     assert _classify(status, err) == "warning", err
