@@ -77,12 +77,7 @@ def test_blade_inflow_derivatives_match_finite_differences(lam):
 
 # the box and fixed-mass calibration of problems/xv15.yaml on main at 4f7215f (4-digit envelope),
 # before results/make_baseline_box.py rebuilt them for the 64-series envelope
-MAIN_BOX_HEIGHT = [0.0940, 0.0721, 0.0616, 0.0557, 0.0498, 0.0439, 0.0397, 0.0355, 0.0314,
-                   0.0273, 0.0233, 0.0192]
-MAIN_WALLS = [0.00752, 0.00577, 0.00493, 0.00446, 0.00398, 0.00351, 0.00318, 0.00284, 0.00251,
-              0.00218, 0.00186, 0.00154]
-MAIN_DISTRIBUTED = [4.343, 3.969] + [3.731] * 10
-MAIN_LUMPED = 24.31
+from paper_model import MAIN_BOX_HEIGHT, MAIN_DISTRIBUTED, MAIN_LUMPED, MAIN_WALLS  # noqa: E402
 
 
 def main_problem(tip_loss: str = "none"):
@@ -96,6 +91,7 @@ def main_problem(tip_loss: str = "none"):
     doc["section"]["fixed_mass"]["lumped"][0]["mass_kg"] = MAIN_LUMPED
     doc["constraints"]["box_inside_airfoil"]["thickness_form"] = "naca4"
     doc["inflow"]["tip_loss"] = tip_loss
+    doc["airfoil"]["model"] = "thin_airfoil"
     return load_problem(doc)
 
 
