@@ -7,6 +7,8 @@ and per ply (the paper's conclusion that this buys little).
     python results/make_couplings.py                  # -> results/couplings.{json,md}
     python results/make_couplings.py --stability-only # the stability stages on the stored JSON
     python results/make_couplings.py --stability-only --sweep-only   # only the sweep
+    python results/make_couplings.py --no-sweep       # without the ply-angle stability sweep
+    python results/make_couplings.py --paper-model --out results/paper_model   # paper's model
 
 Stability stage (the paper: "imposing other constraints including strength and stability
 would decrease the improvement attainable"): the post-check of rotornlp.stability
@@ -37,7 +39,18 @@ import numpy as np
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.nlp import SandProblem
-from rotornlp.problem import load_problem
+from rotornlp.problem import load_problem as _load_problem
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+
+MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
+
+
+def load_problem(source, overrides=()):
+    """rotornlp.problem.load_problem with MODEL_OVERRIDES first (the study's own win)."""
+    return _load_problem(source, [*MODEL_OVERRIDES, *overrides])
+
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
@@ -399,7 +412,11 @@ def render(data: dict) -> str:
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     """The family optima and their post-checks into out/couplings.json; ``--stability-only``
-    redoes the post-checks (``--sweep-only``: only the ply sweep) on the stored JSON."""
+    redoes the post-checks (``--sweep-only``: only the ply sweep) on the stored JSON;
+    ``--no-sweep`` leaves the ply-angle stability sweep out; ``--paper-model``: with
+    results/_paper_model.py's overrides (give ``--out results/paper_model``)."""
+    paper_model, argv = split_paper_model(argv)
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out_json = Path(out) / "couplings.json"
     if "--stability-only" in argv:
         data = json.loads(out_json.read_text())
@@ -430,8 +447,10 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     total = time.perf_counter() - t0
     data = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
             "whirl_requirement_kt": whirl_requirement_kt(), "studies": rows}
+    data["model_overrides"] = list(MODEL_OVERRIDES)
     add_stability(data)
-    stability_sweep(data)
+    if "--no-sweep" not in argv:
+        stability_sweep(data)
     out_json.write_text(json.dumps(data, indent=2, default=float) + "\n")
     print(f"total {total:.0f} s")
 

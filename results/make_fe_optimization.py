@@ -19,7 +19,18 @@ from pathlib import Path
 import numpy as np
 
 from rotornlp.nlp import SandProblem
-from rotornlp.problem import load_problem
+from rotornlp.problem import load_problem as _load_problem
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+
+MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
+
+
+def load_problem(source, overrides=()):
+    """rotornlp.problem.load_problem with MODEL_OVERRIDES first (the study's own win)."""
+    return _load_problem(source, [*MODEL_OVERRIDES, *overrides])
+
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
@@ -52,7 +63,10 @@ SAME = 1e-8  # optima whose objectives differ by less are the same optimum
 
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
-    """The eight optima into out/fe_optimization.json."""
+    """The eight optima into out/fe_optimization.json (``--paper-model``: with
+    results/_paper_model.py's overrides; give ``--out results/paper_model``)."""
+    paper_model, argv = split_paper_model(argv)
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     fe = ["section.model=fe"]
     rows = {
         "thin_wall_ply": run(["design.study=ply"]),

@@ -4,6 +4,7 @@ the ply + twist starts S1/S2, all 73 variables): see results/README.md.
     python results/make_results.py            # baseline, ply sweep, SAND studies (~10 min)
     python results/make_results.py --quick --out DIR   # baseline, ply sweep, ply-only study
     python results/make_results.py --render   # baseline.md from the stored JSON
+    python results/make_results.py --paper-model --out results/paper_model   # the paper's model
 
 Compute writes ``baseline.json`` (the analysis of the baseline: both conditions, the Newton
 convergence, the inflow-state convergence of F_M), ``ply_sweep.json`` / ``ply_sweep.png`` and
@@ -28,6 +29,9 @@ from rotornlp.model import GAUSS_POINTS
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 INPUTS = ("baseline.json", "ply_sweep.json", "sand_studies.json", "paper_values.json")
@@ -35,6 +39,7 @@ OUTPUT = "baseline.md"
 WRITES = ("baseline.json", "ply_sweep.json", "sand_studies.json")  # its compute's JSON
 QUICK = True  # compute(quick=True): baseline, ply sweep, the ply-only SAND study
 INFLOW_STATES = (8, 12, 16, 20)
+MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
 STUDIES = {
     "ply_both": ["design.study=ply"],
     "ply_hover": ["design.study=ply", "objective.weights.hover=1.0",
@@ -62,13 +67,14 @@ def _condition_record(problem, solution) -> dict:
 
 def baseline() -> dict:
     """The baseline analysis (both conditions) and F_M against the number of inflow states."""
-    problem = load_problem(PROBLEM)
+    problem = load_problem(PROBLEM, MODEL_OVERRIDES)
     t0 = time.perf_counter()
     res = solve_analysis(problem)
     seconds = time.perf_counter() - t0
     convergence = []
     for states in INFLOW_STATES:
-        r = solve_analysis(load_problem(PROBLEM, overrides=[f"inflow.radial_states={states}"]))
+        r = solve_analysis(load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES,
+                                                              f"inflow.radial_states={states}"]))
         convergence.append({"radial_states": states, "converged": r.converged,
                             "figure_of_merit": r.conditions["hover"].outputs["figure_of_merit"]})
     return {"objective": res.objective, "converged": res.converged, "analysis_seconds": seconds,
@@ -85,7 +91,8 @@ def baseline() -> dict:
 def ply_sweep(angles) -> list[dict]:
     out = []
     for ply in angles:
-        q = load_problem(PROBLEM, overrides=[f"section.layup.ply_angle_deg={float(ply)!r}"])
+        q = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES,
+                                            f"section.layup.ply_angle_deg={float(ply)!r}"])
         r = solve_analysis(q)
         row = {"ply_deg": float(ply), "converged": r.converged,
                "beta_14": float(np.mean(r.blade["beta_14"]))}
@@ -119,8 +126,28 @@ def plot_ply_sweep(sweep: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def stability_record(sand, res) -> dict:
+    """The stability post-check of an optimum (rotornlp.stability.constraint.post_check, not
+    enforced): stable, the largest real part of each condition (with the problem's structural
+    damping and without it), the rigid-blade whirl-flutter speed and its requirement."""
+    from rotornlp.stability.constraint import post_check
+
+    _, info = post_check(sand, res, enforce=False)
+    check = info["stability"]
+    out = {"stable": info["stable"], "seconds": info["seconds"]}
+    for name in sand.condition_names:
+        out[name] = {"max_real_part": check[name]["max_real_part"]}
+        bare = check[name].get("without_structural_damping") or {}
+        if "max_real_part" in bare:
+            out[name]["max_real_part_undamped"] = bare["max_real_part"]
+    whirl = check.get("whirl_flutter") or {}
+    out["whirl_flutter_kt"] = whirl.get("flutter_speed_kt")
+    out["whirl_requirement_kt"] = whirl.get("requirement_kt")
+    return out
+
+
 def sand_study(overrides) -> dict:
-    problem = load_problem(PROBLEM, overrides=overrides)
+    problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, *overrides])
     t0 = time.perf_counter()
     sand = SandProblem(problem)
     w0, base = sand.start_from_analysis()
@@ -140,6 +167,7 @@ def sand_study(overrides) -> dict:
             row[name]["metric"] = o["metric"]
         row["twist_deg"] = np.degrees(res.design.twist).tolist()
         row["active"] = [n for n, c in res.constraints.items() if c["active"]]
+        row["stability"] = stability_record(sand, res)
     return row
 
 
@@ -173,7 +201,10 @@ def sand_studies(metrics: dict, quick: bool = False) -> dict:
 
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
-    """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study)."""
+    """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study);
+    argv ``--paper-model``: with PAPER_MODEL_OVERRIDES (give ``--out results/paper_model``)."""
+    paper_model, _ = split_paper_model(argv)
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out = Path(out)
     b = baseline()
     (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
@@ -185,7 +216,7 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     (out / "sand_studies.json").write_text(json.dumps(rows, indent=2))
     for name, r in rows.items():
         print(name, r["status"], f"{r['objective']:.5f}", f"ply {r['ply_deg']:.2f}",
-              f"{r['seconds']:.1f}s", r.get("active"))
+              f"{r['seconds']:.1f}s", r.get("active"), r.get("stability"))
 
 
 # --- render ----------------------------------------------------------------------------------

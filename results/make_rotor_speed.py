@@ -1,6 +1,7 @@
 """Rotor speed as a design variable (paper, rotor-speed study; issue 9), beside the paper.
 
     python results/make_rotor_speed.py
+    python results/make_rotor_speed.py --paper-model --out results/paper_model   # paper's model
 
 writes ``rotor_speed.json`` (every optimum with its Ipopt status and KKT certificate, and the
 analysis sweeps), ``rotor_speed.md`` (the table, the paper's numbers beside) and
@@ -35,7 +36,19 @@ import numpy as np
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
 from rotornlp.nlp import SandProblem
-from rotornlp.problem import load_problem, read_document
+from rotornlp.problem import load_problem as _load_problem
+from rotornlp.problem import read_document
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+
+MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
+
+
+def load_problem(source, overrides=()):
+    """rotornlp.problem.load_problem with MODEL_OVERRIDES first (the study's own win)."""
+    return _load_problem(source, [*MODEL_OVERRIDES, *overrides])
+
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = HERE.parent / "problems" / "xv15.yaml"
@@ -455,7 +468,10 @@ def render(data: dict) -> str:
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     """The rotor-speed optima into out/rotor_speed.json and rotor_speed.png; ``--plot-only``
-    redraws the figure from the stored JSON."""
+    redraws the figure from the stored JSON; ``--paper-model``: with results/_paper_model.py's
+    overrides (give ``--out results/paper_model``)."""
+    paper_model, argv = split_paper_model(argv)
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out = Path(out)
     if "--plot-only" in argv:
         data = json.loads((out / "rotor_speed.json").read_text())

@@ -1,0 +1,35 @@
+"""The paper's model as posed, one switch away from the new default (issue 13).
+
+``--paper-model`` on a results script adds ``PAPER_MODEL_OVERRIDES`` to every problem it
+loads and writes into ``results/paper_model/``: the thin airfoil, no tip loss, the box built
+with the NACA 4-digit envelope and its fixed-mass calibration (tests/paper_model.py, the
+problem file before issue 13), the Tsai-Wu criterion at the root only (the paper checks the
+root), no design guards and no structural damping (the paper has neither). The JSON in
+results/paper_model/ are the stored runs of the paper's model; results/<name>.json the new
+default.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+PAPER_MODEL_DIR = HERE / "paper_model"
+sys.path.insert(0, str(HERE.parent / "tests"))
+from paper_model import MAIN_OVERRIDES  # noqa: E402
+
+PAPER_MODEL_OVERRIDES = [
+    *MAIN_OVERRIDES,
+    "constraints.tsai_wu_elements=root",
+    "constraints.elastic_twist_max_deg=null",
+    "constraints.torsion_frequency_min_per_rev=null",
+    "constraints.collective_075_range_deg=null",
+    "constraints.stability.structural_damping.damping_ratio=0",
+]
+
+
+def split_paper_model(argv) -> tuple[bool, list[str]]:
+    """(--paper-model given, the other options)."""
+    argv = list(argv)
+    return "--paper-model" in argv, [a for a in argv if a != "--paper-model"]
