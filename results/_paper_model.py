@@ -33,3 +33,17 @@ def split_paper_model(argv) -> tuple[bool, list[str]]:
     """(--paper-model given, the other options)."""
     argv = list(argv)
     return "--paper-model" in argv, [a for a in argv if a != "--paper-model"]
+
+
+def model_record(paper_model: bool) -> dict:
+    """The ``model`` block a study JSON carries: which model made it (a stored JSON without
+    one was made with the paper's model, before issue 13)."""
+    return {"name": "paper_model" if paper_model else "new_default",
+            "overrides": list(PAPER_MODEL_OVERRIDES) if paper_model else []}
+
+
+def model_name(record) -> str:
+    """``new_default`` or ``paper_model`` of a JSON dict (its ``model`` block, else the
+    paper's model: the JSON stored before issue 13)."""
+    block = record.get("model") if isinstance(record, dict) else None
+    return block["name"] if isinstance(block, dict) and "name" in block else "paper_model"

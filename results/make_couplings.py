@@ -42,7 +42,11 @@ from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem as _load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+from _paper_model import (  # noqa: E402
+    PAPER_MODEL_OVERRIDES,
+    model_record,
+    split_paper_model,
+)
 
 MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
 
@@ -447,7 +451,7 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     total = time.perf_counter() - t0
     data = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
             "whirl_requirement_kt": whirl_requirement_kt(), "studies": rows}
-    data["model_overrides"] = list(MODEL_OVERRIDES)
+    data["model"] = model_record(paper_model)
     add_stability(data)
     if "--no-sweep" not in argv:
         stability_sweep(data)

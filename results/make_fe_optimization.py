@@ -22,7 +22,11 @@ from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem as _load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+from _paper_model import (  # noqa: E402
+    PAPER_MODEL_OVERRIDES,
+    model_record,
+    split_paper_model,
+)
 
 MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
 
@@ -82,6 +86,8 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     s2p = f"section.layup.ply_angle_deg={rows['fe_ply_pretwist']['ply_deg']!r}"
     rows["fe_pretwist_ply_twist_S2"] = run(fe + ["section.pretwist_in_section=true", s2p,
                                                  "design.study=ply_twist"])
+    for r in rows.values():
+        r["model"] = model_record(paper_model)
     (Path(out) / "fe_optimization.json").write_text(json.dumps(rows, indent=2))
 
 

@@ -30,7 +30,11 @@ from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+from _paper_model import (  # noqa: E402
+    PAPER_MODEL_OVERRIDES,
+    model_record,
+    split_paper_model,
+)
 
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
@@ -206,13 +210,16 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     paper_model, _ = split_paper_model(argv)
     MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out = Path(out)
-    b = baseline()
+    model = model_record(paper_model)
+    b = {**baseline(), "model": model}
     (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
     sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
     (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
     plot_ply_sweep(sweep, out / "ply_sweep.png")
     metrics = {name: c["metric"] for name, c in b["conditions"].items()}
     rows = sand_studies(metrics, quick)
+    for r in rows.values():
+        r["model"] = model
     (out / "sand_studies.json").write_text(json.dumps(rows, indent=2))
     for name, r in rows.items():
         print(name, r["status"], f"{r['objective']:.5f}", f"ply {r['ply_deg']:.2f}",

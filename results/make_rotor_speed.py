@@ -40,7 +40,11 @@ from rotornlp.problem import load_problem as _load_problem
 from rotornlp.problem import read_document
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _paper_model import PAPER_MODEL_OVERRIDES, split_paper_model  # noqa: E402
+from _paper_model import (  # noqa: E402
+    PAPER_MODEL_OVERRIDES,
+    model_record,
+    split_paper_model,
+)
 
 MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
 
@@ -476,7 +480,7 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     if "--plot-only" in argv:
         data = json.loads((out / "rotor_speed.json").read_text())
     else:
-        data = run()
+        data = {**run(), "model": model_record(paper_model)}
         (out / "rotor_speed.json").write_text(json.dumps(data, indent=1) + "\n")
     plot(data, out / "rotor_speed.png")
     print(f"written rotor_speed.json/.png ({data['seconds']:.0f} s)")
