@@ -28,6 +28,13 @@ PAPER_MODEL_OVERRIDES = [
     "constraints.stability.structural_damping.damping_ratio=0",
 ]
 
+# The new default's guard that the XV-15 baseline box itself violates: its first-torsion
+# frequency estimate in hover is below the 3/rev of constraints.torsion_frequency_min_per_rev
+# (the ply-only SAND studies are infeasible with it: the box, which sets the torsional
+# stiffness, is fixed there). Studies with the box fixed (ply angle, ply + twist, the layup
+# families, rotor speed) keep the guard in cruise only; the 73-variable study keeps it in both.
+FIXED_BOX_OVERRIDES = ["constraints.torsion_frequency_min_per_rev={cruise: 3.0}"]
+
 
 def split_paper_model(argv) -> tuple[bool, list[str]]:
     """(--paper-model given, the other options)."""
@@ -35,11 +42,14 @@ def split_paper_model(argv) -> tuple[bool, list[str]]:
     return "--paper-model" in argv, [a for a in argv if a != "--paper-model"]
 
 
-def model_record(paper_model: bool) -> dict:
+def model_record(paper_model: bool, overrides=None) -> dict:
     """The ``model`` block a study JSON carries: which model made it (a stored JSON without
-    one was made with the paper's model, before issue 13)."""
+    one was made with the paper's model, before issue 13) and the overrides of all its runs
+    (default: PAPER_MODEL_OVERRIDES for the paper's model, none for the new default)."""
+    if overrides is None:
+        overrides = PAPER_MODEL_OVERRIDES if paper_model else []
     return {"name": "paper_model" if paper_model else "new_default",
-            "overrides": list(PAPER_MODEL_OVERRIDES) if paper_model else []}
+            "overrides": list(overrides)}
 
 
 def model_name(record) -> str:

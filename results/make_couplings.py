@@ -43,6 +43,7 @@ from rotornlp.problem import load_problem as _load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _paper_model import (  # noqa: E402
+    FIXED_BOX_OVERRIDES,
     PAPER_MODEL_OVERRIDES,
     model_record,
     split_paper_model,
@@ -420,7 +421,7 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     ``--no-sweep`` leaves the ply-angle stability sweep out; ``--paper-model``: with
     results/_paper_model.py's overrides (give ``--out results/paper_model``)."""
     paper_model, argv = split_paper_model(argv)
-    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else FIXED_BOX_OVERRIDES
     out_json = Path(out) / "couplings.json"
     if "--stability-only" in argv:
         data = json.loads(out_json.read_text())
@@ -451,7 +452,7 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     total = time.perf_counter() - t0
     data = {"baseline": base, "uncoupled_0deg": uncoupled, "total_seconds": total,
             "whirl_requirement_kt": whirl_requirement_kt(), "studies": rows}
-    data["model"] = model_record(paper_model)
+    data["model"] = model_record(paper_model, MODEL_OVERRIDES)
     add_stability(data)
     if "--no-sweep" not in argv:
         stability_sweep(data)

@@ -37,6 +37,9 @@ import numpy as np
 from rotornlp.analysis import solve_analysis
 from rotornlp.problem import load_problem, read_document
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import PAPER_MODEL_OVERRIDES  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
 PROBLEM = HERE.parent / "problems" / "xv15.yaml"
 TEST_DATA = HERE / "data" / "xv15_hover_test.csv"
@@ -135,10 +138,25 @@ def _kappa(ct: float, cp: float, profile_power: float) -> float:
     return (cp - profile_power) / (ct**1.5 / math.sqrt(2.0))
 
 
-def compare_test_points(test_rows, cd0: float) -> list[dict]:
-    """rotornlp at the C_T/sigma and tip speed of every compared test point."""
-    doc = hover_only_document()
-    cp0 = profile_power_coefficient(cd0)
+MODELS = {  # the sweep families: problem overrides (the hover-only document)
+    "new_default": [],  # problems/xv15.yaml: section data, Prandtl tip loss
+    "paper_model": PAPER_MODEL_OVERRIDES,  # thin airfoil, no tip loss (results/_paper_model.py)
+}
+LABELS = {"new_default": "section data + Prandtl tip loss (new default)",
+          "paper_model": "thin airfoil, c_d0 0.008, no tip loss (paper's model)"}
+TEST_REFERENCE_RUN = ("OARF", "15")  # the test F_M at the paper's C_T/sigma: run 15
+
+
+def test_fm_at(test_rows, ct_sigma: float, key=TEST_REFERENCE_RUN) -> float:
+    """F_M of one test run at ``ct_sigma``, linear in C_T/sigma between its points."""
+    run = sorted((r for r in test_rows if (r["facility"], r["run"]) == key and r["CT"] > 0),
+                 key=lambda r: r["CT_sigma"])
+    return float(np.interp(ct_sigma, [r["CT_sigma"] for r in run], [r["FM"] for r in run]))
+
+
+def compare_test_points(test_rows) -> list[dict]:
+    """Both models at the C_T/sigma and tip speed of every compared test point."""
+    docs = {m: hover_only_document() for m in MODELS}
     out = []
     for row in test_rows:
         if (row["facility"], row["run"]) not in COMPARED_RUNS:
@@ -146,52 +164,36 @@ def compare_test_points(test_rows, cd0: float) -> list[dict]:
         if not CT_SIGMA_RANGE[0] <= row["CT_sigma"] <= CT_SIGMA_RANGE[1]:
             continue
         rpm = rpm_of_tip_speed(row["tip_speed_ft_s"])
-        model = hover_point(row["CT_sigma"], rpm, document=doc)
-        uncoupled = hover_point(row["CT_sigma"], rpm, ["section.layup.ply_angle_deg=0.0"],
-                                document=doc)
         entry = {"facility": row["facility"], "run": row["run"],
                  "collective_test_deg": row["collective_075_deg"],
                  "tip_speed_ft_s": row["tip_speed_ft_s"], "rpm": rpm,
-                 "CT_sigma": row["CT_sigma"], "FM_test": row["FM"], "CP_test": row["CP"],
-                 "kappa_test_at_cd0": _kappa(row["CT"], row["CP"], cp0), "model": model,
-                 "model_ply0": uncoupled}
-        if model["converged"]:
-            entry["FM_model"] = model["figure_of_merit"]
-            entry["FM_difference"] = model["figure_of_merit"] - row["FM"]
-            entry["CP_ratio"] = model["CP"] / row["CP"]
-            entry["kappa_model"] = _kappa(model["CT"], model["CP"], cp0)
-            # c_d0 that would close the power gap if rotornlp's induced power were right
-            entry["cd0_equivalent"] = cd0 * (cp0 + row["CP"] - model["CP"]) / cp0
-        if uncoupled["converged"]:
-            entry["FM_model_ply0"] = uncoupled["figure_of_merit"]
-            entry["FM_difference_ply0"] = uncoupled["figure_of_merit"] - row["FM"]
+                 "CT_sigma": row["CT_sigma"], "FM_test": row["FM"], "CP_test": row["CP"]}
+        for m, overrides in MODELS.items():
+            point = hover_point(row["CT_sigma"], rpm, overrides, document=docs[m])
+            entry[m] = point
+            if point["converged"]:
+                entry[f"FM_{m}"] = point["figure_of_merit"]
+                entry[f"FM_difference_{m}"] = point["figure_of_merit"] - row["FM"]
         out.append(entry)
     return out
 
 
-def _plot(path, sweeps, test_rows, cd0, oarf_rpm):
+def _plot(path, sweeps, test_rows, oarf_rpm, paper_fm):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cp0 = profile_power_coefficient(cd0)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    styles = {
-        "rotornlp_oarf_rpm": ("C0", "-", f"rotornlp, {oarf_rpm:.0f} rpm (OARF tip speed)"),
-        "rotornlp_565rpm": ("C1", "-", "rotornlp, 565 rpm (paper; WADC run 3 tip speed)"),
-        "rotornlp_ply0_oarf_rpm": ("C0", ":", f"rotornlp, ply angle 0 deg, {oarf_rpm:.0f} rpm"),
-    }
-    for key, (color, line, label) in styles.items():
-        ok = [r for r in sweeps[key] if r["converged"]]
-        x = [r["CT_sigma"] for r in ok]
-        axes[0].plot(x, [r["figure_of_merit"] for r in ok], line, color=color, label=label)
-        axes[1].plot(x, [r["CP"] / MODEL_SOLIDITY for r in ok], line, color=color,
-                     label=label)
-    ct_line = np.linspace(0.03, 0.18, 100) * MODEL_SOLIDITY
-    axes[0].plot(ct_line / MODEL_SOLIDITY, [momentum_figure_of_merit(c, cp0) for c in ct_line],
-                 "--", color="0.5",
-                 label=f"momentum theory, kappa = 1, c_d0 = {cd0} (ideal bound)")
+    for m, color in (("new_default", "C0"), ("paper_model", "C1")):
+        for rpm_key, line, text in (("565rpm", "-", "565 rpm"),
+                                    ("oarf_rpm", "--", f"{oarf_rpm:.0f} rpm")):
+            ok = [r for r in sweeps[f"{m}_{rpm_key}"] if r["converged"]]
+            x = [r["CT_sigma"] for r in ok]
+            label = f"{LABELS[m]}, {text}"
+            axes[0].plot(x, [r["figure_of_merit"] for r in ok], line, color=color, label=label)
+            axes[1].plot(x, [r["CP"] / MODEL_SOLIDITY for r in ok], line, color=color,
+                         label=label)
     markers = {("OARF", "15"): ("o", "C3", "OARF run 15 (768 ft/s, M_tip 0.69)"),
                ("OARF", "14"): ("s", "C2", "OARF run 14 (768 ft/s, M_tip 0.69)"),
                ("WADC", "3"): ("^", "C4", "WADC run 3 (740 ft/s, 565 rpm)")}
@@ -201,9 +203,8 @@ def _plot(path, sweeps, test_rows, cd0, oarf_rpm):
                      color=color, mfc="none", label=label)
         axes[1].plot([r["CT_sigma"] for r in rows], [r["CP"] / TEST_SOLIDITY for r in rows],
                      marker, color=color, mfc="none", label=label)
-    paper_fm = json.loads((HERE / "paper_values.json").read_text())["baseline"]["figure_of_merit"]
-    axes[0].plot([PAPER_CT_SIGMA], [paper_fm], "*",
-                 color="k", ms=13, label="paper baseline (composite blade), 0.7419")
+    axes[0].plot([PAPER_CT_SIGMA], [paper_fm], "*", color="k", ms=13,
+                 label=f"paper baseline (composite blade), {paper_fm}")
     axes[0].set_ylabel("figure of merit F_M")
     axes[0].set_ylim(0.3, 1.0)
     axes[1].set_ylabel("C_P / sigma")
@@ -212,9 +213,9 @@ def _plot(path, sweeps, test_rows, cd0, oarf_rpm):
         ax.set_xlabel("C_T / sigma")
         ax.set_xlim(0.0, 0.18)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, loc="lower right")
-    fig.suptitle("XV-15 hover: rotornlp (baseline composite blade, thin-airfoil c_d0 = 0.008, "
-                 "Peters-He) vs full-scale metal-blade test data", fontsize=10)
+    axes[0].legend(fontsize=6.5, loc="lower right")
+    fig.suptitle("XV-15 hover: rotornlp baseline composite blade, both aerodynamic models, "
+                 "vs full-scale metal-blade test data", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -224,230 +225,154 @@ def _fmt(value, digits=4):
     return "—" if value is None else f"{value:.{digits}f}"
 
 
-BANDS = {"low": (0.0, 0.065), "design": (0.075, 0.136), "high": (0.14, 1.0)}
+def shape_of(rows) -> dict:
+    """Where F_M peaks on a sweep: C_T/sigma and F_M of the maximum, whether F_M rises to it
+    from the first point and falls after it to the last (each by more than 1e-4)."""
+    ok = [r for r in rows if r["converged"]]
+    i = max(range(len(ok)), key=lambda k: ok[k]["figure_of_merit"])
+    fm = [r["figure_of_merit"] for r in ok]
+    return {"peak_ct_sigma": ok[i]["CT_sigma"], "peak_fm": fm[i],
+            "rises": fm[i] - fm[0] > 1e-4, "falls": fm[i] - fm[-1] > 1e-4,
+            "first_fm": fm[0], "last_fm": fm[-1],
+            "first_ct_sigma": ok[0]["CT_sigma"], "last_ct_sigma": ok[-1]["CT_sigma"]}
 
 
-def _band_range(points, band, key, facility=None, bands=BANDS):
-    """(min, max) of ``key`` over the converged test points of a C_T/sigma band."""
-    lo, hi = bands[band]
+def _shape_words(shape: dict) -> str:
+    if shape["rises"] and shape["falls"]:
+        return "rises, peaks and falls"
+    return "keeps rising to the end of the sweep" if shape["rises"] else "falls throughout"
+
+
+def _reading(points, bands) -> list[str]:
+    """The discussion; every number from the test-point comparison."""
+    low, design, high = (bands[k] for k in ("low", "design", "high"))
+    new_low = _band(points, "FM_difference_new_default", *low)
+    new_design = _band(points, "FM_difference_new_default", *design, "OARF")
+    new_high = _band(points, "FM_difference_new_default", *high, "OARF")
+    old_design = _band(points, "FM_difference_paper_model", *design, "OARF")
+    old_high = _band(points, "FM_difference_paper_model", *high, "OARF")
+    return [
+        "The test rotor is the XV-15's original metal rotor; rotornlp analyses the paper's "
+        "composite baseline (same chord and built-in twist, a CUS box), so neither model is "
+        "expected to match point by point, and the test runs and facilities differ among "
+        "themselves by a few hundredths. No coefficient of either model is fitted to this test.",
+        "",
+        f"* Design thrust ({design[0]:g} to {design[1]:g}): the new default is "
+        f"{_span(new_design)} from OARF, the paper's model {_span(old_design)}. The section "
+        "data (c_l,max with its Mach trend, drag rising with c_l and Mach) and Prandtl's tip "
+        "loss supply the losses the paper's thin airfoil with one c_d0 and no tip loss lacks.",
+        f"* High thrust (from {high[0]:g}): the new default turns over as the test does "
+        f"({_span(new_high)} from OARF); the paper's model keeps rising ({_span(old_high)}): "
+        "it has no stall and no lift-dependent drag.",
+        f"* Low thrust (up to {low[1]:g}): the new default is below the test ({_span(new_low)} "
+        "over both facilities). Likely causes, not separated here: its profile drag at small "
+        "lift (thick inboard sections) above what the metal blade's measured power implies; the "
+        "composite blade's nose-down elastic twist also differs from the metal blade's. "
+        "This band is where the section-data drag deserves the next look.", ""]
+
+
+def _sweep_table(sweeps, oarf_rpm, rpm) -> list[str]:
+    by = {k: {r["ct_sigma_target"]: r for r in v} for k, v in sweeps.items()}
+    lines = [f"| C_T/sigma | F_M new default {rpm:g} rpm | F_M new default {oarf_rpm:.0f} rpm | "
+             f"F_M paper's model {rpm:g} rpm | F_M paper's model {oarf_rpm:.0f} rpm | "
+             f"alpha 0.75R new default {rpm:g} rpm (deg) | tip twist new default (deg) | "
+             "tip twist paper's model (deg) |", "|---|---|---|---|---|---|---|---|"]
+    for c in sorted(by["new_default_565rpm"]):
+        a, b = by["new_default_565rpm"][c], by["new_default_oarf_rpm"].get(c, {})
+        p, q = by["paper_model_565rpm"].get(c, {}), by["paper_model_oarf_rpm"].get(c, {})
+        lines.append(
+            f"| {c:.2f} | {_fmt(a.get('figure_of_merit'))} | {_fmt(b.get('figure_of_merit'))} "
+            f"| {_fmt(p.get('figure_of_merit'))} | {_fmt(q.get('figure_of_merit'))} "
+            f"| {_fmt(a.get('alpha_075_deg'), 2)} | {_fmt(a.get('tip_elastic_twist_deg'), 2)} "
+            f"| {_fmt(p.get('tip_elastic_twist_deg'), 2)} |")
+    return lines
+
+
+def _band(points, key, lo, hi, facility=None):
     values = [p[key] for p in points if lo <= p["CT_sigma"] <= hi and key in p
               and (facility is None or p["facility"] == facility)]
     return (min(values), max(values)) if values else (float("nan"), float("nan"))
 
 
-def _span(pair, digits=2):
-    return f"{pair[0]:.{digits}f} to {pair[1]:.{digits}f}"
-
-
-def _sweep_value(sweeps, key, ct_sigma, field="figure_of_merit"):
-    """``field`` of the sweep point nearest ``ct_sigma`` (the point itself when on the grid)."""
-    row = min(sweeps[key], key=lambda r: abs(r["ct_sigma_target"] - ct_sigma))
-    return row[field]
+def _span(pair, digits=3):
+    return f"{pair[0]:+.{digits}f} to {pair[1]:+.{digits}f}"
 
 
 def render(data: dict) -> str:
     """hover_sweep.md from hover_sweep.json and paper_values.json (nothing solved)."""
-    paper = data["paper_values.json"]
-    data = data["hover_sweep.json"]
-    sweeps, points, cd0, oarf_rpm = (data["sweeps"], data["test_points"], data["cd0"],
-                                     data["oarf_rpm"])
-    cp0 = profile_power_coefficient(cd0)
-    rpm = data["paper_rpm"]
-    by = {k: {r["ct_sigma_target"]: r for r in v} for k, v in sweeps.items()}
+    paper = data["paper_values.json"]["baseline"]
+    d = data["hover_sweep.json"]
+    sweeps, points, oarf_rpm, rpm = d["sweeps"], d["test_points"], d["oarf_rpm"], d["paper_rpm"]
+    ct = d["paper_ct_sigma"]
+    check = d["design_thrust_check"]
+    new, old = d["shape"]["new_default_565rpm"], d["shape"]["paper_model_565rpm"]
+    new_o = d["shape"]["new_default_oarf_rpm"]
+    tests = d["test_peaks"]
+    bands = d["bands"]
     lines = [
-        "# XV-15 hover: rotornlp F_M over C_T/sigma beside full-scale test data",
-        "",
+        "# XV-15 hover: F_M over C_T/sigma, both aerodynamic models, beside full-scale test "
+        "data", "",
         "Regenerate: `python results/make_hover_sweep.py` (writes this file, "
-        "`hover_sweep.json`, `hover_sweep.png`; 3-4 minutes). Test data: "
-        "`results/data/xv15_hover_test.csv` (its header gives the provenance of every number: "
-        "tabulated values of NASA/CR-2017-219486 App. A, Tables A-2 (OARF, the Felker, "
-        "Betzina & Signor NASA TM-86833 test) and A-3 (WADC, NASA CR-114626), as transcribed "
-        "in a public repository; not re-checked against the reports).",
-        "",
-        "![hover sweep](hover_sweep.png)",
-        "",
-        "## rotornlp sweep (baseline composite blade, sea level)",
-        "",
-        f"kappa: rotornlp's induced-power factor C_P(c_d0 = 0) / (C_T^1.5/sqrt 2) at "
-        f"{oarf_rpm:.0f} rpm. Momentum F_M: kappa = 1 with the blade-element profile power "
-        f"C_P0 = {cp0:.3e} of c_d0 = {cd0} (no rotornlp output in it). Tip elastic twist: "
-        "nose-up positive.",
-        "",
-        f"| C_T/sigma | F_M {rpm:g} rpm | F_M {oarf_rpm:.0f} rpm | F_M ply 0, {oarf_rpm:.0f} rpm | "
-        f"kappa | momentum F_M (kappa 1) | tip twist {rpm:g} rpm (deg) | "
-        f"tip twist ply 0 (deg) | alpha 0.75R {rpm:g} rpm (deg) |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for c in sorted(by["rotornlp_565rpm"]):
-        a = by["rotornlp_565rpm"].get(c, {})
-        b = by["rotornlp_oarf_rpm"].get(c, {})
-        p = by["rotornlp_ply0_oarf_rpm"].get(c, {})
-        i = by["rotornlp_cd0_zero_oarf_rpm"].get(c, {})
-        kappa = 1.0 / i["figure_of_merit"] if i.get("converged") else None
-        mom = momentum_figure_of_merit(b["CT"], cp0) if b.get("converged") else None
-        lines.append(
-            f"| {c:.2f} | {_fmt(a.get('figure_of_merit'))} | {_fmt(b.get('figure_of_merit'))} "
-            f"| {_fmt(p.get('figure_of_merit'))} | {_fmt(kappa, 3)} | {_fmt(mom)} "
-            f"| {_fmt(a.get('tip_elastic_twist_deg'), 2)} "
-            f"| {_fmt(p.get('tip_elastic_twist_deg'), 2)} | {_fmt(a.get('alpha_075_deg'), 2)} |")
-    lines += [
-        "",
-        "## rotornlp at the test points (same C_T/sigma, same tip speed)",
-        "",
-        "difference: F_M rotornlp - F_M test. kappa_test: the induced-power factor the measured "
-        f"C_P implies if the profile power were the blade-element C_P0 of c_d0 = {cd0}. "
-        "c_d0 equivalent: the constant c_d0 that would close the measured power gap if "
-        "rotornlp's induced power were right.",
-        "",
-        "| facility run | collective test (deg) | C_T/sigma | F_M test | F_M rotornlp | "
-        "difference | F_M rotornlp ply 0 | C_P rotornlp / test | kappa rotornlp | kappa_test | "
-        "c_d0 equivalent |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
+        "`hover_sweep.json`, `hover_sweep.png`). Test data: `results/data/xv15_hover_test.csv` "
+        "(its header gives the provenance of every number: tabulated values of "
+        "NASA/CR-2017-219486 App. A, Tables A-2 (OARF, NASA TM-86833) and A-3 (WADC, NASA "
+        "CR-114626), as transcribed in a public repository; not re-checked against the "
+        "reports). The baseline composite blade of problems/xv15.yaml, hover only, trimmed to "
+        "C_T/sigma by the collective, sea level, Newton analysis. New default: "
+        "`airfoil.model: section_data` with `inflow.tip_loss: prandtl`; paper's model: the "
+        "overrides of results/_paper_model.py (thin airfoil, constant c_d0, no tip loss, "
+        "the earlier box).", "",
+        "![hover sweep](hover_sweep.png)", "",
+        "## At the paper's hover thrust", "",
+        f"At C_T/sigma {ct} and {rpm:g} rpm the new default gives F_M = "
+        f"{check['new_default']:.4f}; the test ({check['test_run']}, linear in C_T/sigma "
+        f"between its points) has {check['test']:.3f}, a difference of "
+        f"{check['new_default'] - check['test']:+.4f} (required: within "
+        f"{check['tolerance']:g}: {'met' if check['within'] else 'NOT met'}). The paper's "
+        f"model gives {check['paper_model']:.4f} ({check['paper_model'] - check['test']:+.4f}), "
+        f"the paper itself {paper['figure_of_merit']} for its composite blade.", "",
+        "## Shape of the curve", "",
+        f"New default, {rpm:g} rpm: F_M {new['first_fm']:.4f} at C_T/sigma "
+        f"{new['first_ct_sigma']:.2f}, peak {new['peak_fm']:.4f} at {new['peak_ct_sigma']:.2f}, "
+        f"{new['last_fm']:.4f} at {new['last_ct_sigma']:.2f}: "
+        f"{_shape_words(new)}"
+        f" (at {oarf_rpm:.0f} rpm: peak {new_o['peak_fm']:.4f} at {new_o['peak_ct_sigma']:.2f}). "
+        f"The paper's model: highest F_M {old['peak_fm']:.4f} at {old['peak_ct_sigma']:.2f} "
+        f"({_shape_words(old)}). "
+        "The test F_M peaks at C_T/sigma "
+        + ", ".join(f"{t['ct_sigma']:.3f} ({t['facility']} {t['run']}, F_M {t['fm']:.4f})"
+                    for t in tests) + ".", "",
+        "## Sweep", "",
+        *_sweep_table(sweeps, oarf_rpm, rpm), "",
+        "## Both models at the test points (same C_T/sigma, same tip speed)", "",
+        "difference: F_M rotornlp - F_M test.", "",
+        "| facility run | collective test (deg) | C_T/sigma | F_M test | F_M new default | "
+        "difference | F_M paper's model | difference |", "|---|---|---|---|---|---|---|---|"]
     for e in points:
         lines.append(
             f"| {e['facility']} {e['run']} | {e['collective_test_deg']:g} | "
-            f"{e['CT_sigma']:.4f} | {e['FM_test']:.4f} | {_fmt(e.get('FM_model'))} | "
-            f"{_fmt(e.get('FM_difference'), 3)} | {_fmt(e.get('FM_model_ply0'))} | "
-            f"{_fmt(e.get('CP_ratio'), 3)} | {_fmt(e.get('kappa_model'), 3)} | "
-            f"{e['kappa_test_at_cd0']:.3f} | {_fmt(e.get('cd0_equivalent'), 4)} |")
-    lines += ["", _discussion(data, paper["baseline"])]
+            f"{e['CT_sigma']:.4f} | {e['FM_test']:.4f} | {_fmt(e.get('FM_new_default'))} | "
+            f"{_fmt(e.get('FM_difference_new_default'), 3)} | "
+            f"{_fmt(e.get('FM_paper_model'))} | {_fmt(e.get('FM_difference_paper_model'), 3)} |")
+    rows = []
+    for name, (lo, hi) in bands.items():
+        for facility in ("OARF", "WADC"):
+            a = _band(points, "FM_difference_new_default", lo, hi, facility)
+            b = _band(points, "FM_difference_paper_model", lo, hi, facility)
+            rows.append(f"| {name} ({lo:g} to {hi:g}) | {facility} | {_span(a)} | {_span(b)} |")
+    lines += ["", "## Differences by thrust band", "",
+              "| C_T/sigma band | facility | new default - test | paper's model - test |",
+              "|---|---|---|---|", *rows, "",
+              "## Reading", "", *_reading(points, bands)]
     return "\n".join(lines) + "\n"
-
-
-def _test_scatter(test_rows):
-    """F_M differences inside the test data: OARF run 15 - run 14 at equal collective, and
-    WADC run 3 - OARF run 15 with run 15 interpolated linearly in C_T/sigma."""
-    def run(facility, number):
-        return sorted((r for r in test_rows if (r["facility"], r["run"]) == (facility, number)
-                       and r["CT"] > 0), key=lambda r: r["CT_sigma"])
-
-    run14 = {r["collective_075_deg"]: r["FM"] for r in run("OARF", "14")}
-    run15 = run("OARF", "15")
-    between = [r["FM"] - run14[r["collective_075_deg"]] for r in run15
-               if r["collective_075_deg"] in run14 and r["collective_075_deg"] >= 4]
-    x15 = [r["CT_sigma"] for r in run15]
-    wadc = [r["FM"] - float(np.interp(r["CT_sigma"], x15, [q["FM"] for q in run15]))
-            for r in run("WADC", "3") if x15[0] <= r["CT_sigma"] <= x15[-1]]
-    shared = [c for c in run14 if c >= 4 and c in {r["collective_075_deg"] for r in run15}]
-
-    def span(values):
-        return (min(values), max(values)) if values else (float("nan"), float("nan"))
-
-    return span(between), span(wadc), span(shared)
-
-
-def _discussion(data: dict, paper_baseline: dict) -> str:
-    sweeps, points, test_rows, cd0, oarf_rpm = (data["sweeps"], data["test_points"],
-                                                data["test_data"], data["cd0"], data["oarf_rpm"])
-    model = data["model"]
-    cp0 = profile_power_coefficient(cd0)
-    oarf_low = _band_range(points, "low", "FM_difference", "OARF")
-    wadc_low = _band_range(points, "low", "FM_difference", "WADC")
-    ply0_low = _band_range(points, "low", "FM_difference_ply0", "OARF")
-    cd0_low = _band_range(points, "low", "cd0_equivalent")
-    oarf_design = _band_range(points, "design", "FM_difference", "OARF")
-    wadc_design = _band_range(points, "design", "FM_difference", "WADC")
-    kappa_model = _band_range(points, "design", "kappa_model")
-    kappa_oarf = _band_range(points, "design", "kappa_test_at_cd0", "OARF")
-    kappa_wadc = _band_range(points, "design", "kappa_test_at_cd0", "WADC")
-    cd0_design = _band_range(points, "design", "cd0_equivalent", "OARF")
-    high = _band_range(points, "high", "FM_difference")
-    cd0_high = _band_range(points, "high", "cd0_equivalent")
-    fm_high = _band_range(points, "high", "FM_model")
-    grid = [r["ct_sigma_target"] for r in sweeps["rotornlp_565rpm"]]
-    lo_c, hi_c = min(grid), max(grid)
-    base, ply0 = "rotornlp_oarf_rpm", "rotornlp_ply0_oarf_rpm"
-    rpm_gap = max(abs(a["figure_of_merit"] - b["figure_of_merit"]) for a, b in
-                  zip(sweeps["rotornlp_565rpm"], sweeps[base], strict=True))
-    design_ply_gap = abs(_sweep_value(sweeps, base, data["paper_ct_sigma"])
-                         - _sweep_value(sweeps, ply0, data["paper_ct_sigma"]))
-    twist = (_sweep_value(sweeps, base, hi_c, "tip_elastic_twist_deg"),
-             _sweep_value(sweeps, base, lo_c, "tip_elastic_twist_deg"))
-    twist0 = (_sweep_value(sweeps, ply0, hi_c, "tip_elastic_twist_deg"),
-              _sweep_value(sweeps, ply0, lo_c, "tip_elastic_twist_deg"))
-    paper_fm = paper_baseline["figure_of_merit"]
-    paper_ct = data["paper_ct_sigma"] * MODEL_SOLIDITY
-    paper_cp = paper_ct**1.5 / math.sqrt(2.0) / paper_fm
-    paper_kappa = _kappa(paper_ct, paper_cp, cp0)
-    model_013 = _sweep_value(sweeps, "rotornlp_565rpm", data["paper_ct_sigma"])
-    momentum_gap = max(momentum_figure_of_merit(r["CT"], cp0) - r["figure_of_merit"]
-                       for r in sweeps[base])
-    kappa_low = 1.0 / _sweep_value(sweeps, "rotornlp_cd0_zero_oarf_rpm", lo_c)
-    alpha_high = _sweep_value(sweeps, base, hi_c, "alpha_075_deg")
-    oarf_runs, wadc_oarf, collectives = _test_scatter(test_rows)
-    peaks = [max((r for r in test_rows if (r["facility"], r["run"]) == key),
-                 key=lambda r: r["FM"])["CT_sigma"] for key in COMPARED_RUNS]
-    ply, slope, states = model["ply_deg"], model["lift_slope"], model["radial_states"]
-    bands, ct_paper, mach = data["bands"], data["paper_ct_sigma"], data["oarf_tip_mach"]
-    return f"""## Why rotornlp and the test differ
-
-The test rotor is the XV-15's original **metal** rotor; rotornlp analyses the paper's
-**composite** baseline (the same chord law and built-in twist, a CUS box at {ply:g} deg ply
-angle) with the paper's aerodynamic model: thin-airfoil lift (slope {slope:g}/rad,
-Prandtl-Glauert), one constant c_d0 = {cd0}, {states}-state axisymmetric Peters-He
-inflow. Nothing was tuned to the test data or to the paper's numbers. Bands below: low
-C_T/sigma <= {bands['low'][1]}, design {bands['design'][0]}-{bands['design'][1]},
-high >= {bands['high'][0]}.
-
-* **rotornlp is an almost ideal rotor.** Its induced-power factor is kappa =
-  {_span(kappa_model, 3)} in the design band ({kappa_low:.3f} at C_T/sigma {lo_c}, where the
-  built-in twist is far from ideal), and its profile power is the blade-element value of the
-  constant c_d0 within the tolerance of tests/test_hover_sweep.py, so it stays
-  within {momentum_gap:.3f} of the momentum-theory bound (kappa = 1, grey dashed) over the
-  whole sweep. It has **no tip loss and no
-  wake contraction** (the Peters-He model is a linear actuator-disk inflow: the concentration
-  of induced velocity near the tip by a 3-bladed rotor's contracting tip vortices is outside
-  it) and **no lift-dependent drag, drag rise or stall** (thin airfoil, one c_d0).
-* **Low thrust: the gap is largely the composite blade's elastic twist.** rotornlp is
-  {_span(oarf_low)} above OARF and {_span(wadc_low)} above WADC run 3. The measured power
-  there implies an equivalent constant c_d0 of only {_span(cd0_low, 4)} (close to the paper's
-  {cd0}): profile power dominates and the constant-c_d0 model is least wrong. But the CUS
-  box twists the tip {twist[0]:.1f} to {twist[1]:.1f} deg nose-up (over the sweep), which
-  unloads less of the washed-out tip than a blade without extension-twist coupling; with ply
-  angle 0 deg (tip twist {twist0[1]:.1f} to {twist0[0]:.1f} deg, the closer analogue of the
-  metal blade) rotornlp is {_span(ply0_low)} from OARF in that band.
-* **Design thrust: rotornlp is {_span(oarf_design)} above OARF** ({_span(wadc_design)} above
-  WADC run 3). The measured power needs kappa_test = {_span(kappa_oarf)} (OARF) /
-  {_span(kappa_wadc)} (WADC) with c_d0 = {cd0}, or, with rotornlp's induced power, an
-  equivalent c_d0 = {_span(cd0_design, 4)} (OARF): the tip-loss/contraction and
-  lift-dependent-drag terms the model does not have. The XV-15 sections are also thick
-  inboard (/work/shared/data/xv15_airfoils.md), where c_d0 = {cd0} is low. Elasticity does
-  not explain this gap: at C_T/sigma {ct_paper} the ply-0 and {ply:g}-deg blades
-  differ by {design_ply_gap:.4f} in F_M.
-* **High thrust: the measured F_M peaks at C_T/sigma {min(peaks):.2f} to {max(peaks):.2f}
-  (OARF 14, 15, WADC 3) and falls; rotornlp keeps rising** ({_span(fm_high, 3)}), so the
-  gap grows to {_span(high)} and the equivalent c_d0 to {_span(cd0_high, 3)}. That is blade
-  stall and drag divergence (alpha at 0.75R reaches {alpha_high:.1f} deg at C_T/sigma {hi_c},
-  tip Mach {mach:.2f}), which a linear lift slope with a constant c_d0 cannot produce:
-  its F_M tends to 1/kappa as C_T grows.
-* **Tip speed** ({data['paper_rpm']:g} vs {oarf_rpm:.0f} rpm) moves rotornlp's F_M by at most
-  {rpm_gap:.4f}: the model's only Mach effect is the Prandtl-Glauert lift slope.
-* **The test scatter is not small.** At equal collective
-  ({collectives[0]:g}-{collectives[1]:g} deg) OARF run 15 is {_span(oarf_runs, 3)} above
-  run 14, and WADC run 3 lies {_span(wadc_oarf, 3)} from OARF run 15 (run 15 interpolated
-  in C_T/sigma) with more scatter: two facilities years apart,
-  different rigs and corrections. Differences of a few hundredths are within that scatter;
-  the design-band gap to OARF is not.
-* **The paper's baseline F_M = {paper_fm} at C_T/sigma
-  {data['paper_ct_sigma']}** is below rotornlp ({model_013:.4f}) and inside the OARF band
-  near that thrust. With the paper's stated model it needs kappa = {paper_kappa:.2f}
-  (c_d0 = {cd0}), which thin-airfoil theory with Peters-He inflow does not give, so the paper
-  must have carried losses it does not state (results/baseline.md); its blade is also not the
-  tested blade, so the proximity validates neither.
-
-In short, rotornlp reproduces what the paper's aerodynamic model predicts (momentum limits
-included); against the metal-blade test it is optimistic by {_span(oarf_design)} in F_M at
-the design thrust and misses the high-thrust fall-off, because the model has no tip loss or
-wake contraction, no lift-dependent drag and no stall. Closing that needs airfoil tables
-(c_l, c_d against alpha and Mach) and a tip-loss or contracted-wake inflow, not a retuned c_d0.
-"""
 
 
 INPUTS = ("hover_sweep.json", "paper_values.json")
 OUTPUT = "hover_sweep.md"
 QUICK = True  # compute(quick=True): the four sweeps at 3 C_T/sigma, no test points
 QUICK_SWEEP = (0.06, 0.10, 0.13)
+DESIGN_TOLERANCE = 0.02  # issue 13: F_M at C_T/sigma 0.13 within 0.02 of the test
+BANDS_TABLE = {"low": (0.0, 0.065), "design": (0.075, 0.136), "high": (0.14, 1.0)}
 
 
 def oarf_tip_mach(tip_speed_ft_s: float) -> float:
@@ -457,47 +382,52 @@ def oarf_tip_mach(tip_speed_ft_s: float) -> float:
     return tip_speed_ft_s * FOOT / float(standard_atmosphere(0.0).speed_of_sound)
 
 
-def model_settings(problem) -> dict:
-    """The model facts the page states (problems/xv15.yaml)."""
-    return {"radial_states": problem.inflow.radial_states,
-            "lift_slope": problem.airfoil.lift_slope,
-            "ply_deg": float(read_document(PROBLEM)["section"]["layup"]["ply_angle_deg"])}
-
-
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
-    """The sweeps and the test-point comparison into out/hover_sweep.json and the figure."""
+    """Both models' sweeps and the test-point comparison into out/hover_sweep.json + figure."""
     out = Path(out)
     test_rows = read_test_data()
-    problem = load_problem(PROBLEM)
-    cd0 = float(problem.airfoil.cd0)
     oarf = [r for r in test_rows if r["facility"] == "OARF" and r["CT"] > 0]
     oarf_tip_speed = float(np.mean([r["tip_speed_ft_s"] for r in oarf]))
     oarf_rpm = rpm_of_tip_speed(oarf_tip_speed)
     grid = QUICK_SWEEP if quick else SWEEP
-    sweeps = {"rotornlp_565rpm": sweep(grid, PAPER_RPM),
-              "rotornlp_oarf_rpm": sweep(grid, oarf_rpm),
-              "rotornlp_ply0_oarf_rpm": sweep(grid, oarf_rpm, ["section.layup.ply_angle_deg=0.0"]),
-              "rotornlp_cd0_zero_oarf_rpm": sweep(grid, oarf_rpm, ["airfoil.cd0=0.0"])}
-    points = [] if quick else compare_test_points(test_rows, cd0)
+    sweeps = {}
+    for m, overrides in MODELS.items():
+        sweeps[f"{m}_565rpm"] = sweep(grid, PAPER_RPM, overrides)
+        sweeps[f"{m}_oarf_rpm"] = sweep(grid, oarf_rpm, overrides)
+    points = [] if quick else compare_test_points(test_rows)
+    doc = hover_only_document()
+    at_design = {m: hover_point(PAPER_CT_SIGMA, PAPER_RPM, o, doc)["figure_of_merit"]
+                 for m, o in MODELS.items()}
+    test_fm = test_fm_at(test_rows, PAPER_CT_SIGMA)
+    peaks = []
+    for key in COMPARED_RUNS:
+        best = max((r for r in test_rows if (r["facility"], r["run"]) == key),
+                   key=lambda r: r["FM"])
+        peaks.append({"facility": key[0], "run": key[1], "ct_sigma": best["CT_sigma"],
+                      "fm": best["FM"]})
     failed = [(k, r["ct_sigma_target"]) for k, v in sweeps.items() for r in v
-              if not r["converged"]] + [(p["facility"] + p["run"], p["CT_sigma"])
-                                        for p in points for m in (p["model"], p["model_ply0"])
-                                        if not m["converged"]]
+              if not r["converged"]]
     result = {
-        "description": "rotornlp hover analysis of the XV-15 baseline over C_T/sigma; test "
-                       "data from results/data/xv15_hover_test.csv (see its header)",
-        "cd0": cd0, "test_solidity": TEST_SOLIDITY, "oarf_rpm": oarf_rpm,
+        "description": "rotornlp hover analysis of the XV-15 baseline over C_T/sigma, new "
+                       "default and paper's model; test data from "
+                       "results/data/xv15_hover_test.csv (see its header)",
+        "models": {m: {"overrides": o, "label": LABELS[m]} for m, o in MODELS.items()},
+        "test_solidity": TEST_SOLIDITY, "oarf_rpm": oarf_rpm,
         "oarf_tip_mach": oarf_tip_mach(oarf_tip_speed),
-        "profile_power_coefficient_blade_element": profile_power_coefficient(cd0),
         "paper_ct_sigma": PAPER_CT_SIGMA, "paper_rpm": PAPER_RPM,
-        "model": model_settings(problem),
-        "bands": BANDS, "sweeps": sweeps, "test_points": points, "test_data": test_rows,
-        "not_converged": failed,
+        "design_thrust_check": {
+            **at_design, "test": test_fm, "test_run": " ".join(TEST_REFERENCE_RUN),
+            "tolerance": DESIGN_TOLERANCE,
+            "within": abs(at_design["new_default"] - test_fm) <= DESIGN_TOLERANCE},
+        "shape": {k: shape_of(v) for k, v in sweeps.items()},
+        "test_peaks": peaks, "bands": BANDS_TABLE, "sweeps": sweeps, "test_points": points,
+        "test_data": test_rows, "not_converged": failed,
     }
     (out / "hover_sweep.json").write_text(json.dumps(result, indent=2) + "\n")
-    if not quick:
-        _plot(out / "hover_sweep.png", sweeps, test_rows, cd0, oarf_rpm)
-    print(f"OARF rpm {oarf_rpm:.1f}; not converged: {failed or 'none'}")
+    paper_fm = json.loads((HERE / "paper_values.json").read_text())["baseline"]["figure_of_merit"]
+    _plot(out / "hover_sweep.png", sweeps, test_rows, oarf_rpm, paper_fm)
+    print(f"OARF rpm {oarf_rpm:.1f}; design thrust {result['design_thrust_check']}; "
+          f"not converged: {failed or 'none'}")
 
 
 if __name__ == "__main__":

@@ -31,6 +31,7 @@ from rotornlp.problem import load_problem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _paper_model import (  # noqa: E402
+    FIXED_BOX_OVERRIDES,
     PAPER_MODEL_OVERRIDES,
     model_record,
     split_paper_model,
@@ -151,6 +152,12 @@ def stability_record(sand, res) -> dict:
 
 
 def sand_study(overrides) -> dict:
+    """One SAND optimum from the baseline analysis, with its stability post-check. With the
+    new default, a study with the box fixed (not ``design.study=all``) keeps the torsion
+    frequency guard in cruise only (results/_paper_model.py FIXED_BOX_OVERRIDES: the
+    baseline box violates it in hover); the overrides are in the row."""
+    if not MODEL_OVERRIDES and "design.study=all" not in overrides:
+        overrides = [*FIXED_BOX_OVERRIDES, *overrides]
     problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, *overrides])
     t0 = time.perf_counter()
     sand = SandProblem(problem)
@@ -189,14 +196,20 @@ def improvement_percent(objective: float, baseline_objective: float) -> float:
     return 100.0 * (objective / baseline_objective - 1.0)
 
 
-def sand_studies(metrics: dict, quick: bool = False) -> dict:
-    """The SAND studies (quick: the ply-only one), each against the XV-15 baseline."""
-    names = ["ply_both"] if quick else list(STUDIES)
-    rows = {name: sand_study(STUDIES[name]) for name in names}
-    if not quick:  # S2: the baseline with the optimum ply angle of the combined ply study
-        s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
-        rows["ply_twist_S2"] = sand_study(["design.study=ply_twist"] + s2)
-        rows["all_73_S2"] = sand_study(["design.study=all"] + s2)
+def sand_studies(metrics: dict, quick: bool = False, only=None, stored=None) -> dict:
+    """The SAND studies (quick: the ply-only one), each against the XV-15 baseline; ``only``:
+    these studies, the others taken from ``stored`` (a sand_studies.json)."""
+    names = ["ply_both"] if quick else [*STUDIES, "ply_twist_S2", "all_73_S2"]
+    rows = {}
+    for name in names:
+        if only is not None and name not in only:
+            rows[name] = stored[name]
+        elif name in STUDIES:
+            rows[name] = sand_study(STUDIES[name])
+        else:  # S2: the baseline with the optimum ply angle of the combined ply study
+            s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
+            study = "design.study=ply_twist" if name == "ply_twist_S2" else "design.study=all"
+            rows[name] = sand_study([study] + s2)
     for r in rows.values():
         r["xv15_baseline_objective"] = weighted_objective(r["weights"], metrics)
         r["improvement_vs_baseline_percent"] = improvement_percent(
@@ -206,18 +219,26 @@ def sand_studies(metrics: dict, quick: bool = False) -> dict:
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study);
-    argv ``--paper-model``: with PAPER_MODEL_OVERRIDES (give ``--out results/paper_model``)."""
-    paper_model, _ = split_paper_model(argv)
+    argv ``--paper-model``: with PAPER_MODEL_OVERRIDES (give ``--out results/paper_model``);
+    ``--only a,b``: only the SAND studies a, b again (the rest, the baseline and the sweep
+    from the stored JSON of ``out``)."""
+    paper_model, argv = split_paper_model(argv)
+    only = argv[argv.index("--only") + 1].split(",") if "--only" in argv else None
     MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out = Path(out)
     model = model_record(paper_model)
-    b = {**baseline(), "model": model}
-    (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
-    sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
-    (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
-    plot_ply_sweep(sweep, out / "ply_sweep.png")
+    stored = None
+    if only is not None:
+        b = json.loads((out / "baseline.json").read_text())
+        stored = json.loads((out / "sand_studies.json").read_text())
+    else:
+        b = {**baseline(), "model": model}
+        (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
+        sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
+        (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
+        plot_ply_sweep(sweep, out / "ply_sweep.png")
     metrics = {name: c["metric"] for name, c in b["conditions"].items()}
-    rows = sand_studies(metrics, quick)
+    rows = sand_studies(metrics, quick, only, stored)
     for r in rows.values():
         r["model"] = model
     (out / "sand_studies.json").write_text(json.dumps(rows, indent=2))

@@ -41,6 +41,7 @@ from rotornlp.problem import read_document
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _paper_model import (  # noqa: E402
+    FIXED_BOX_OVERRIDES,
     PAPER_MODEL_OVERRIDES,
     model_record,
     split_paper_model,
@@ -475,12 +476,12 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     redraws the figure from the stored JSON; ``--paper-model``: with results/_paper_model.py's
     overrides (give ``--out results/paper_model``)."""
     paper_model, argv = split_paper_model(argv)
-    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else FIXED_BOX_OVERRIDES
     out = Path(out)
     if "--plot-only" in argv:
         data = json.loads((out / "rotor_speed.json").read_text())
     else:
-        data = {**run(), "model": model_record(paper_model)}
+        data = {**run(), "model": model_record(paper_model, MODEL_OVERRIDES)}
         (out / "rotor_speed.json").write_text(json.dumps(data, indent=1) + "\n")
     plot(data, out / "rotor_speed.png")
     print(f"written rotor_speed.json/.png ({data['seconds']:.0f} s)")
