@@ -7,7 +7,9 @@ Inputs: the new-default study JSON in results/ (make_results.py: sand_studies.js
 baseline.json; make_hover_sweep.py: hover_sweep.json; make_couplings.py: couplings.json;
 make_rotor_speed.py: rotor_speed.json; make_fe_optimization.py: fe_optimization.json), the same
 studies with the paper's model in results/paper_model/ (``--paper-model``, results/_paper_model.py;
-the stored runs of before issue 13), stability_all.json (the stability-constrained 73-variable
+the stored runs of before issue 13), sand_studies_all_guards.json (the first new-default
+run of make_results.py, every guard in both conditions: the fixed-box studies infeasible),
+stability_all.json (the stability-constrained 73-variable
 runs of the paper's model) and the paper's values, paper_values.json. A JSON of results/ whose
 ``model`` block does not say ``new_default`` was not re-run with the new default: its column
 says so instead of showing the paper's model twice.
@@ -27,7 +29,8 @@ PM = "paper_model/"
 INPUTS = ("sand_studies.json", "baseline.json", "hover_sweep.json", "couplings.json",
           "rotor_speed.json", "fe_optimization.json", PM + "sand_studies.json",
           PM + "baseline.json", PM + "couplings.json", PM + "rotor_speed.json",
-          PM + "fe_optimization.json", "stability_all.json", "paper_values.json")
+          PM + "fe_optimization.json", "sand_studies_all_guards.json", "stability_all.json",
+          "paper_values.json")
 OUTPUT = "paper_comparison.md"
 WRITES = ()  # compute writes nothing: the page is assembled from the other scripts' JSON
 SAME = 1e-8  # two optima whose objectives differ by less are the same optimum
@@ -55,12 +58,16 @@ def _bound(value: float) -> str:
 
 
 def kkt_text(rows, source: str) -> str:
-    """The largest scaled KKT residuals over optima (rows with ``kkt`` or ``kkt_scaled``)."""
+    """The largest scaled KKT residuals over the optimal rows (``kkt`` or ``kkt_scaled``)."""
+    statuses = sorted({r["status"] for r in rows})
+    rows = [r for r in rows if r["status"] == "optimal"]
+    if not rows:
+        return f"no optimum in `{source}` (status {', '.join(statuses)})"
     kkt = [r.get("kkt_scaled", r.get("kkt")) for r in rows]
     worst = {key: max(k[key] for k in kkt)
              for key in ("stationarity", "primal_infeasibility", "complementarity")}
-    statuses = sorted({r["status"] for r in rows})
-    return (f"over the {len(rows)} optima of `{source}` (status {', '.join(statuses)}): "
+    return (f"over the {len(rows)} optimal rows of `{source}` (statuses "
+            f"{', '.join(statuses)}): "
             f"scaled stationarity <= {_bound(worst['stationarity'])}, primal infeasibility <= "
             f"{_bound(worst['primal_infeasibility'])}, complementarity <= "
             f"{_bound(worst['complementarity'])}")
@@ -84,8 +91,12 @@ def _stability_cell(st) -> str:
         return "not post-checked"
     mr = st.get("max_real_part") or {n: st[n]["max_real_part"] for n in ("hover", "cruise")}
     whirl = st.get("whirl_flutter_kt", st.get("flutter_speed_kt"))
+    bare = [st[n].get("max_real_part_undamped") for n in ("hover", "cruise")
+            if isinstance(st.get(n), dict)]
+    undamped = (f" (without structural damping {bare[0]:+.3g} / {bare[1]:+.3g})"
+                if len(bare) == 2 and None not in bare else "")
     return (f"{'stable' if st['stable'] else 'UNSTABLE'}, max Re {mr['hover']:+.3f} / "
-            f"{mr['cruise']:+.3f} 1/s, whirl {_f(whirl, 0)} kt")
+            f"{mr['cruise']:+.3f} 1/s{undamped}, whirl {_f(whirl, 0)} kt")
 
 
 # --- header and baseline ---------------------------------------------------------------------
@@ -122,13 +133,17 @@ def baseline(d: dict) -> list[str]:
             ("collective at 0.75R, hover (deg)", None, "hover", "collective_deg"),
             ("alpha at 0.75R, hover (deg)", None, "hover", "alpha_075_deg"),
             ("alpha at 0.75R, cruise (deg)", None, "cruise", "alpha_075_deg"))
+    t = (b or {}).get("torsion_frequency", {}).get("per_rev", {})
     lines = ["## Baseline (analysis)", "", "| quantity | paper | new default | paper's model |",
              "|---|---|---|---|"]
     for label, ref, cond, key in rows:
         new = b["conditions"][cond][key] if b else None
-        lines.append(f"| {label} | {_f(ref)} | {_f(new)} | "
+        lines.append(f"| {label} | {'—' if ref is None else f'{ref:g}'} | {_f(new)} | "
                      f"{_f(pm['conditions'][cond][key])} |")
     w = d[PM + "sand_studies.json"]["ply_both"]["weights"]
+    for cond in t:
+        lines.append(f"| first torsion frequency estimate, {cond} (per rev) | — | "
+                     f"{t[cond]:.3f} | — |")
     lines.append(f"| objective {w['hover']:g} F_M + {w['cruise']:g} eta | "
                  f"{w['hover'] * p['figure_of_merit'] + w['cruise'] * p['eta']:.4f}"
                  f" | {_f(b['objective'] if b else None, 5)} | {pm['objective']:.5f} |")
@@ -151,6 +166,8 @@ def baseline(d: dict) -> list[str]:
 
 # --- Table 2, S1/S2, all 73 -----------------------------------------------------------------
 def _study_cell(r, key: str) -> str:
+    if "hover" not in r:
+        return f"no optimum ({r['status']})"
     fm = r["hover"]["metric"] if key != "cruise" else None
     eta = r["cruise"]["metric"] if key != "hover" else None
     return (f"{r['ply_deg']:+.2f} deg, {_fm_eta(fm, eta)}, "
@@ -172,10 +189,34 @@ def table_2(d: dict) -> list[str]:
         new = _study_cell(s[study], key) if s and study in s else NOT_RUN
         stab = _stability_cell(s[study].get("stability")) if s and study in s else "—"
         lines.append(f"| {label} | {paper} | {new} | {stab} | {_study_cell(pm[study], key)} |")
-    return lines + [""]
+    return lines + [""] + guard_note(d)
+
+
+def guard_note(d: dict) -> list[str]:
+    """Why the fixed-box studies of the new default keep the torsion guard in cruise only."""
+    b, g = _new(d, "baseline.json"), d["sand_studies_all_guards.json"]
+    if not b or "torsion_frequency" not in b:
+        return []
+    t = b["torsion_frequency"]
+    fixed = [k for k in g if not k.startswith("all_73")]
+    runs = ", ".join(f"{k} {g[k]['status']} (primal infeasibility "
+                     f"{g[k]['kkt']['primal_infeasibility']:.2g})" for k in fixed)
+    return [
+        "**The new default's torsion guard and the fixed box.** The baseline box's first "
+        f"torsion frequency estimate is {t['per_rev']['hover']:.2f}/rev in hover and "
+        f"{t['per_rev']['cruise']:.2f}/rev in cruise, against the guard's "
+        f"{t['minimum_per_rev']['hover']:g}/rev (`constraints.torsion_frequency_min_per_rev`"
+        "; the problem file's comment still quotes the earlier box). With the box fixed (ply "
+        "angle, ply + twist) the ply angle cannot lift it there, and with every guard the "
+        f"studies end {runs} (`sand_studies_all_guards.json`). The new-default rows of the "
+        "fixed-box studies (here, S1/S2, the layup families, rotor speed) therefore keep "
+        "the torsion guard in cruise only (`FIXED_BOX_OVERRIDES` of results/_paper_model.py);"
+        " the 73-variable study, which sizes the box, keeps it in both conditions.", ""]
 
 
 def _twist_cell(r) -> str:
+    if "hover" not in r:
+        return f"no optimum ({r['status']})"
     t = r["twist_deg"]
     return (f"F_M {r['hover']['metric']:.4f}, eta {r['cruise']['metric']:.4f}, "
             f"{_pct(r['improvement_vs_baseline_percent'])}; ply {r['ply_deg']:+.1f} deg; twist "
@@ -399,43 +440,64 @@ def fe_tables(d: dict) -> list[str]:
 
 
 # --- reading ------------------------------------------------------------------------------------
+def _gain_of(rows, key):
+    r = rows.get(key)
+    return r["improvement_vs_baseline_percent"] if r and "hover" in r else None
+
+
 def reading(d: dict) -> list[str]:
     s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
     b, bpm = _new(d, "baseline.json"), d[PM + "baseline.json"]
     p = d["paper_values.json"]
     if not (s and b):
         return ["## Reading", "", "The new-default SAND studies are " + NOT_RUN + ".", ""]
-    gains = {k: (s[k]["improvement_vs_baseline_percent"],
-                 pm[k]["improvement_vs_baseline_percent"])
-             for k in ("ply_both", "ply_twist_S1", "all_73")}
-    t2 = p["table_2"]["both"]["improvement_percent"]
+    hb, hpm = b["conditions"]["hover"], bpm["conditions"]["hover"]
+    cb, cpm = b["conditions"]["cruise"], bpm["conditions"]["cruise"]
+    fm_p, eta_p = p["baseline"]["figure_of_merit"], p["baseline"]["eta"]
+    above = hb["figure_of_merit"] > fm_p and cb["eta"] > eta_p
+    lines = [
+        "## Reading", "",
+        f"* Baseline. The new default lowers F_M from {hpm['figure_of_merit']:.4f} to "
+        f"{hb['figure_of_merit']:.4f} and eta from {cpm['eta']:.4f} to {cb['eta']:.4f} "
+        f"(paper {fm_p}, {eta_p}): drag rising with c_l and Mach, stall and Prandtl's tip "
+        "loss are losses the paper's stated model (thin airfoil, one c_d0) does not have. "
+        + ("Both are still above the paper's: the paper's model must have carried losses "
+           "it does not state (baseline.md), or the paper's blade differs from ours (its box "
+           "is not published)." if above else "")
+        + f" The elastic twist changes sign: tip {hpm['tip_elastic_twist_deg']:+.1f} -> "
+        f"{hb['tip_elastic_twist_deg']:+.1f} deg in hover (paper "
+        f"{p['baseline']['tip_elastic_twist_hover_deg']:+g}): the section pitching moments "
+        "of the section data and the rebuilt box act on the same CUS coupling."]
+    rows = [("ply angle only, both", "ply_both", p["table_2"]["both"]["improvement_percent"]),
+            ("ply + twist S1", "ply_twist_S1", p["ply_twist"]["S1"]["improvement_percent"]),
+            ("all variables (from S1)", "all_73", p["all_73"]["improvement_percent"])]
+    def new_gain(k):
+        g = _gain_of(s, k)
+        return s[k]["status"] if g is None else _pct(g)
+
+    text = "; ".join(f"{label}: new default {new_gain(k)}, paper's model "
+                     f"{_pct(_gain_of(pm, k))}, paper {ref:+.2f}%" for label, k, ref in rows)
+    below = all((_gain_of(m, k) or 0.0) < ref for m in (s, pm) for _, k, ref in rows)
+    lines.append(f"* Tailoring gains over each model's own baseline: {text}. "
+                 + ("Every gain of rotornlp stays below the paper's; our baseline box (the "
+                    "paper's is not published) is one documented cause (baseline.md)."
+                    if below else "Not every rotornlp gain is below the paper's."))
     stable = [k for k, r in s.items() if (r.get("stability") or {}).get("stable")]
     unstable = [k for k, r in s.items() if r.get("stability") and not r["stability"]["stable"]]
-    hb, hpm = b["conditions"]["hover"], bpm["conditions"]["hover"]
-    return [
-        "## Reading", "",
-        f"* Baseline. The new default lowers the baseline F_M from "
-        f"{hpm['figure_of_merit']:.4f} to {hb['figure_of_merit']:.4f} (paper "
-        f"{p['baseline']['figure_of_merit']}) and eta from "
-        f"{bpm['conditions']['cruise']['eta']:.4f} to {b['conditions']['cruise']['eta']:.4f} "
-        f"(paper {p['baseline']['eta']}): profile drag that rises with c_l and Mach, and "
-        "Prandtl's tip loss, are the losses the paper's stated model does not have. The paper's"
-        " own numbers still lie lower: its unstated losses (or fewer inflow states) remain "
-        "the best explanation of the rest.",
-        f"* Tailoring gains. Ply angle only, both conditions: new default "
-        f"{_pct(gains['ply_both'][0])}, paper's model {_pct(gains['ply_both'][1])}, paper "
-        f"{t2:+.2f}%. Ply + twist (S1): {_pct(gains['ply_twist_S1'][0])} / "
-        f"{_pct(gains['ply_twist_S1'][1])} / +{p['ply_twist']['S1']['improvement_percent']}%. "
-        f"All 73: {_pct(gains['all_73'][0])} / {_pct(gains['all_73'][1])} / "
-        f"+{p['all_73']['improvement_percent']}%. The optimum ply angles "
-        f"(new default {s['ply_both']['ply_deg']:+.2f} deg, paper's model "
-        f"{pm['ply_both']['ply_deg']:+.2f}, paper {p['table_2']['both']['ply_deg']:+.2f}) "
-        "stay closer to zero than the paper's because our baseline box (the paper's is not "
-        "published) twists more per degree of ply angle (`baseline.md`).",
-        "* Stability of the new-default optima: stable: " + (", ".join(stable) or "none")
-        + "; unstable: " + (", ".join(unstable) or "none") + ". The paper's model's "
-        "73-variable optimum needed the stability constraint to be a blade at all; with the "
-        "new default's guards and damping the optimizer does not reach that region.", ""]
+    a73 = s["all_73"]
+    lines.append(
+        "* Stability (post-check of every new-default optimum, with the problem's structural "
+        "damping): stable " + (", ".join(stable) or "none") + "; unstable "
+        + (", ".join(unstable) or "none") + ". "
+        + (f"The 73-variable optimum of the new default keeps its tip elastic twist at "
+           f"{a73['hover']['tip_elastic_twist_deg']:+.1f} deg in hover (the guard) instead of "
+           f"the paper's model's {pm['all_73']['hover']['tip_elastic_twist_deg']:+.0f} deg; "
+           if "hover" in a73 else "")
+        + "where the post-check lists a real part without structural damping far above "
+        "zero, the verdict rests on the damping (stiffness-proportional: it damps the "
+        "high-frequency modes most), which the lead should weigh before calling such a "
+        "design stable.")
+    return lines + [""]
 
 
 def render(data: dict) -> str:

@@ -93,6 +93,24 @@ def baseline() -> dict:
             "inflow_convergence": convergence}
 
 
+def baseline_torsion_frequency() -> dict:
+    """The first-torsion frequency estimate (per rev, rotornlp.guards, the row of
+    constraints.torsion_frequency_min_per_rev) of the baseline design in each condition, from
+    the SAND constraint rows at the converged baseline analysis."""
+    problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, "design.study=ply"])
+    sand = SandProblem(problem)
+    w0, _ = sand.start_from_analysis()
+    g = np.asarray(sand.functions(w0)[1], dtype=float).ravel()
+    out, i = {}, 0
+    for block in sand.blocks:
+        n = len(block.lower)
+        if block.name.startswith("torsion_frequency_"):
+            out[block.name.removeprefix("torsion_frequency_")] = float(np.sqrt(g[i]))
+        i += n
+    return {"per_rev": out, "minimum_per_rev": {
+        k: float(v) for k, v in problem.constraints.torsion_frequency_min.items()}}
+
+
 def ply_sweep(angles) -> list[dict]:
     out = []
     for ply in angles:
@@ -233,6 +251,8 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
         stored = json.loads((out / "sand_studies.json").read_text())
     else:
         b = {**baseline(), "model": model}
+        if not paper_model:
+            b["torsion_frequency"] = baseline_torsion_frequency()
         (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
         sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
         (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
@@ -353,6 +373,19 @@ def _why_higher(b: dict, paper: dict) -> list[str]:
         f"{b['thin_wall_ratio_max']:g}\n  thin-wall ratio).", ""]
 
 
+def _model_note(b: dict) -> list[str]:
+    """Which model the page shows (the ``model`` block of baseline.json)."""
+    if (b.get("model") or {}).get("name") != "new_default":
+        return ["Model: the paper's (thin airfoil, one c_d0, no tip loss; the JSON of "
+                "before issue 13).", ""]
+    return ["Model: the new default of problems/xv15.yaml (section-data airfoils with stall "
+            "and drag rise, Prandtl tip loss, the rebuilt box). The ideal-bound argument of "
+            "\"Why F_M and eta are higher\" below uses the constant c_d0 of the paper's "
+            "model; the same page with the paper's model is rendered from "
+            "results/paper_model/ (`paper_comparison.md` has both), the test comparison is "
+            "`hover_sweep.md`.", ""]
+
+
 def render(data: dict) -> str:
     """baseline.md from baseline.json, ply_sweep.json, sand_studies.json, paper_values.json."""
     b, sweep = data["baseline.json"], data["ply_sweep.json"]
@@ -364,6 +397,7 @@ def render(data: dict) -> str:
     t2 = paper["table_2"]
     lines = [
         "# XV-15 baseline: rotornlp beside the paper", "",
+        *_model_note(b),
         "Regenerate: `python results/make_results.py` (writes `baseline.json`, this page from "
         "it with\n`--render`; the plots of a single run come from\n"
         "`python -m rotornlp.solve problems/xv15.yaml --analysis --out out/baseline`).", "",
