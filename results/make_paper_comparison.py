@@ -466,8 +466,9 @@ def reading(d: dict) -> list[str]:
            "is not published)." if above else "")
         + f" The elastic twist changes sign: tip {hpm['tip_elastic_twist_deg']:+.1f} -> "
         f"{hb['tip_elastic_twist_deg']:+.1f} deg in hover (paper "
-        f"{p['baseline']['tip_elastic_twist_hover_deg']:+g}): the section pitching moments "
-        "of the section data and the rebuilt box act on the same CUS coupling."]
+        f"{p['baseline']['tip_elastic_twist_hover_deg']:+g}); not separated here: the section "
+        "data's pitching moments (the thin airfoil has none) and the rebuilt box both "
+        "change it."]
     rows = [("ply angle only, both", "ply_both", p["table_2"]["both"]["improvement_percent"]),
             ("ply + twist S1", "ply_twist_S1", p["ply_twist"]["S1"]["improvement_percent"]),
             ("all variables (from S1)", "all_73", p["all_73"]["improvement_percent"])]
@@ -493,7 +494,10 @@ def reading(d: dict) -> list[str]:
            f"{a73['hover']['tip_elastic_twist_deg']:+.1f} deg in hover (the guard) instead of "
            f"the paper's model's {pm['all_73']['hover']['tip_elastic_twist_deg']:+.0f} deg; "
            if "hover" in a73 else "")
-        + "where the post-check lists a real part without structural damping far above "
+        + "the same blade has a hover collective of "
+        + (f"{a73['hover']['collective_deg']:.1f} deg at 0.75R, " if "hover" in a73 else "")
+        + "which a rotor engineer would question before the optimizer's gain. Where the "
+        "post-check lists a real part without structural damping far above "
         "zero, the verdict rests on the damping (stiffness-proportional: it damps the "
         "high-frequency modes most), which the lead should weigh before calling such a "
         "design stable.")
