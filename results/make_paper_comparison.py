@@ -483,6 +483,22 @@ def reading(d: dict) -> list[str]:
                  + ("Every gain of rotornlp stays below the paper's; our baseline box (the "
                     "paper's is not published) is one documented cause (baseline.md)."
                     if below else "Not every rotornlp gain is below the paper's."))
+    r = _new(d, "rotor_speed.json")
+    if r:
+        h = r["studies"]["thrust"]["hover_initial_ply"]
+        hp = d[PM + "rotor_speed.json"]["studies"]["thrust"]["hover_initial_ply"]
+        nominal, paper_rpm = p["baseline"]["hover_rpm"], p["rotor_speed"]["hover_initial_ply"]
+        rpm = h["conditions"]["hover"]["rpm"]
+        lines.append(
+            f"* Hover rotor speed, thrust held: the new default's optimum is at {rpm:.1f} rpm "
+            f"({', '.join(h['active_constraints']) or 'interior'}); the paper's model's at "
+            f"{hp['conditions']['hover']['rpm']:.1f} rpm "
+            f"({', '.join(hp['active_constraints']) or 'interior'}); the paper's at "
+            f"{paper_rpm['rpm']} rpm (nominal {nominal:g}). "
+            + ("With stall and drag rise a loss now grows with C_T/sigma, so F_M has an "
+               "interior maximum in rpm, as the paper's has; ours lies "
+               + ("below" if rpm < nominal else "above") + " the nominal rpm."
+               if not h["active_constraints"] else "The optimum is at a bound."))
     stable = [k for k, r in s.items() if (r.get("stability") or {}).get("stable")]
     unstable = [k for k, r in s.items() if r.get("stability") and not r["stability"]["stable"]]
     a73 = s["all_73"]
