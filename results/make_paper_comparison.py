@@ -369,6 +369,17 @@ def couplings(d: dict) -> list[str]:
                 stab = _stability_cell(row["stability"]) if row else "—"
             lines.append(f"| {label} | {weights} | {_paper_cell(paper, key, weights)} | {new} | "
                          f"{stab} | {_family_cell(pm['studies'], name, weights)} |")
+    if c:
+        rows = c["studies"]
+        better = sum(1 for r in rows if r["objective"] >= r["start_objective"] - SAME)
+        negative = sorted({f"{r['study']} {r['weights']}" for r in rows
+                           if r["improvement_percent"] < 0 and not r["extra_start"]})
+        lines += ["", f"New default: {better} of the {len(rows)} optima (all starts) improve "
+                  "on their own starting design; a negative gain ("
+                  + (", ".join(negative) or "none") + ") is a local optimum reached from the "
+                  "common start, below the CUS baseline: with stall in the model the "
+                  "ply-angle landscape has several maxima, and these families were started "
+                  "from one point only (the multi-angle families from several)."]
     return lines + [""]
 
 
