@@ -376,10 +376,11 @@ def couplings(d: dict) -> list[str]:
                            if r["improvement_percent"] < 0 and not r["extra_start"]})
         lines += ["", f"New default: {better} of the {len(rows)} optima (all starts) improve "
                   "on their own starting design; a negative gain ("
-                  + (", ".join(negative) or "none") + ") is a local optimum reached from the "
-                  "common start, below the CUS baseline: with stall in the model the "
-                  "ply-angle landscape has several maxima, and these families were started "
-                  "from one point only (the multi-angle families from several)."]
+                  + (", ".join(negative) or "none") + ") means that the family's best "
+                  "optimum from its start(s) lies below "
+                  "the CUS baseline design (another layup, not a failed solve); the "
+                  "single-angle families were started from one point only, so a better "
+                  "local optimum of theirs is not excluded."]
     return lines + [""]
 
 
