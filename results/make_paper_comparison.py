@@ -1,11 +1,18 @@
-"""paper_comparison.md: rotornlp's numbers beside the paper's, assembled from the study JSON.
+"""paper_comparison.md: every study of the paper with the new default model beside the paper's
+numbers and beside rotornlp with the paper's model, assembled from the study JSON.
 
     python results/make_paper_comparison.py --render   # (compute does nothing: no solve)
 
-Inputs: sand_studies.json and baseline.json (make_results.py), couplings.json
-(make_couplings.py), rotor_speed.json (make_rotor_speed.py), stability_all.json and
-stability_constrained.json (make_stability_all.py, make_stability_constrained.py), and the
-paper's published values, paper_values.json. Regenerate those first (make_all.py orders it).
+Inputs: the new-default study JSON in results/ (make_results.py: sand_studies.json,
+baseline.json; make_hover_sweep.py: hover_sweep.json; make_couplings.py: couplings.json;
+make_rotor_speed.py: rotor_speed.json; make_fe_optimization.py: fe_optimization.json), the same
+studies with the paper's model in results/paper_model/ (``--paper-model``, results/_paper_model.py;
+the stored runs of before issue 13), sand_studies_all_guards.json (the first new-default
+run of make_results.py, every guard in both conditions: the fixed-box studies infeasible),
+stability_all.json (the stability-constrained 73-variable
+runs of the paper's model) and the paper's values, paper_values.json. A JSON of results/ whose
+``model`` block does not say ``new_default`` was not re-run with the new default: its column
+says so instead of showing the paper's model twice.
 """
 
 from __future__ import annotations
@@ -14,16 +21,32 @@ import math
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import model_name  # noqa: E402
+
 HERE = Path(__file__).resolve().parent
-INPUTS = ("sand_studies.json", "baseline.json", "couplings.json", "rotor_speed.json",
-          "stability_all.json", "stability_constrained.json", "paper_values.json")
+PM = "paper_model/"
+INPUTS = ("sand_studies.json", "baseline.json", "hover_sweep.json", "couplings.json",
+          "rotor_speed.json", "fe_optimization.json", PM + "sand_studies.json",
+          PM + "baseline.json", PM + "couplings.json", PM + "rotor_speed.json",
+          PM + "fe_optimization.json", "sand_studies_all_guards.json", "stability_all.json",
+          "paper_values.json")
 OUTPUT = "paper_comparison.md"
 WRITES = ()  # compute writes nothing: the page is assembled from the other scripts' JSON
 SAME = 1e-8  # two optima whose objectives differ by less are the same optimum
+NOT_RUN = "not re-run with the new default (see the report of this page)"
 
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
     """Nothing to compute: the page is assembled from the JSON of the other scripts."""
+
+
+def _new(d: dict, name: str):
+    """The new-default JSON ``name`` of results/, or None when it is still the paper's model."""
+    data = d[name]
+    first = next(iter(data.values())) if name in ("sand_studies.json",
+                                                  "fe_optimization.json") else data
+    return data if model_name(first) == "new_default" else None
 
 
 def _bound(value: float) -> str:
@@ -35,12 +58,16 @@ def _bound(value: float) -> str:
 
 
 def kkt_text(rows, source: str) -> str:
-    """The largest scaled KKT residuals over optima (rows with ``kkt`` or ``kkt_scaled``)."""
+    """The largest scaled KKT residuals over the optimal rows (``kkt`` or ``kkt_scaled``)."""
+    statuses = sorted({r["status"] for r in rows})
+    rows = [r for r in rows if r["status"] == "optimal"]
+    if not rows:
+        return f"no optimum in `{source}` (status {', '.join(statuses)})"
     kkt = [r.get("kkt_scaled", r.get("kkt")) for r in rows]
     worst = {key: max(k[key] for k in kkt)
              for key in ("stationarity", "primal_infeasibility", "complementarity")}
-    statuses = sorted({r["status"] for r in rows})
-    return (f"over the {len(rows)} optima of `{source}` (status {', '.join(statuses)}): "
+    return (f"over the {len(rows)} optimal rows of `{source}` (statuses "
+            f"{', '.join(statuses)}): "
             f"scaled stationarity <= {_bound(worst['stationarity'])}, primal infeasibility <= "
             f"{_bound(worst['primal_infeasibility'])}, complementarity <= "
             f"{_bound(worst['complementarity'])}")
@@ -50,169 +77,228 @@ def _pct(value: float) -> str:
     return f"{value:+.2f}%"
 
 
+def _f(value, digits=4) -> str:
+    return "—" if value is None else f"{value:.{digits}f}"
+
+
 def _fm_eta(fm, eta) -> str:
-    return f"{'—' if fm is None else f'{fm:.4f}'} / {'—' if eta is None else f'{eta:.4f}'}"
+    return f"{_f(fm)} / {_f(eta)}"
 
 
+def _stability_cell(st) -> str:
+    """'stable' or 'UNSTABLE', the largest real parts (1/s) and the whirl-flutter speed."""
+    if not st:
+        return "not post-checked"
+    mr = st.get("max_real_part") or {n: st[n]["max_real_part"] for n in ("hover", "cruise")}
+    whirl = st.get("whirl_flutter_kt", st.get("flutter_speed_kt"))
+    bare = [st[n].get("max_real_part_undamped") for n in ("hover", "cruise")
+            if isinstance(st.get(n), dict)]
+    undamped = (f" (without structural damping {bare[0]:+.3g} / {bare[1]:+.3g})"
+                if len(bare) == 2 and None not in bare else "")
+    return (f"{'stable' if st['stable'] else 'UNSTABLE'}, max Re {mr['hover']:+.3f} / "
+            f"{mr['cruise']:+.3f} 1/s{undamped}, whirl {_f(whirl, 0)} kt")
+
+
+# --- header and baseline ---------------------------------------------------------------------
 def header(d: dict) -> list[str]:
-    s, b, p = d["sand_studies.json"], d["baseline.json"], d["paper_values.json"]
-    pb = p["baseline"]
-    return [
-        "# The paper's studies: rotornlp's numbers beside the paper's", "",
+    s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
+    lines = [
+        "# The paper's studies: the new default and the paper's model beside the paper", "",
         "Generated by `python results/make_paper_comparison.py --render` from the study JSON "
-        "(`sand_studies.json`: `python results/make_results.py`) and the paper's values "
-        "(`paper_values.json`). Every optimum below is one SAND Ipopt solve (exact first and "
-        "second derivatives) started from the converged analysis of its starting design, "
-        "with its independent KKT certificate "
-        + kkt_text(list(s.values()), "sand_studies.json") + ".",
-        f"Inflow: {b['radial_states']} Peters–He states, {b['gauss_points']} Gauss points per "
-        "element (see \"Inflow resolution\" below). Improvements are relative to the "
-        "baseline's value of the same objective (its F_M for hover only, its eta for cruise "
-        f"only, {b['objective']:.5f} for both; paper: "
-        f"{0.5 * (pb['figure_of_merit'] + pb['eta']):.4f}).", ""]
-
-
-def table_2(d: dict) -> list[str]:
-    s, b, p = d["sand_studies.json"], d["baseline.json"], d["paper_values.json"]
-    t2, pb, h = p["table_2"], p["baseline"], b["conditions"]
-    lines = ["## Table 2: ply angle only, angle-of-attack constraints", "",
-             "| case | paper ply (deg) | paper F_M / eta | paper gain | rotornlp ply (deg) | "
-             "rotornlp F_M / eta | rotornlp gain |", "|---|---|---|---|---|---|---|",
-             f"| baseline | {pb['ply_deg']:g} | {_fm_eta(pb['figure_of_merit'], pb['eta'])} | — "
-             f"| {b['ply_deg']:g} | "
-             f"{_fm_eta(h['hover']['figure_of_merit'], h['cruise']['eta'])} | — |"]
-    for key, label, study, unit in (("hover", "hover only", "ply_hover", " (F_M)"),
-                                    ("cruise", "cruise only", "ply_cruise", " (eta)"),
-                                    ("both", "both (K1 = K2 = 0.5)", "ply_both", "")):
-        r, ref = s[study], t2[key]
-        fm = r["hover"]["metric"] if key != "cruise" else None
-        eta = r["cruise"]["metric"] if key != "hover" else None
-        lines.append(f"| {label} | {ref['ply_deg']:.2f} | "
-                     f"{_fm_eta(ref['figure_of_merit'], ref['eta'])} | "
-                     f"{ref['improvement_percent']:.2f}% | {r['ply_deg']:+.2f} | "
-                     f"{_fm_eta(fm, eta)} | {r['improvement_vs_baseline_percent']:.2f}%{unit} |")
-    bound = _ideal_fm_bound(b)
-    gap = 100 * (1 - h["hover"]["figure_of_merit"] / bound)
-    active = sorted({a for k in ("ply_hover", "ply_cruise", "ply_both") for a in s[k]["active"]})
-    lines += ["", "The direction agrees (cruise wants a more negative ply angle — a nose-down "
-              "elastic twist — than hover; the combined optimum lies between); the magnitudes "
-              "do not. Two documented causes: our baseline box twists two to three times more "
-              "per degree of ply angle than the paper's (its box is not published; "
-              "`baseline.md`), so a smaller angle reaches the best elastic twist; and our "
-              f"baseline F_M is already within {gap:.1f}% of the uniform-inflow bound, so "
-              "there is little left for tailoring to gain in "
-              "hover. " + ("All three optima are interior (no active constraint)." if not active
-                           else f"Active constraints: {', '.join(active)}."), ""]
+        "and the paper's values (`paper_values.json`). Three numbers per row where a study "
+        "was run: **paper**; **new default** (problems/xv15.yaml as it is: section-data "
+        "airfoils with stall and drag rise, Prandtl tip loss, the rebuilt box, Tsai-Wu "
+        "at every element, the design guards, structural damping; JSON in results/); "
+        "**paper's model** (the same code with the overrides of results/_paper_model.py: "
+        "thin airfoil with one c_d0, no tip loss, the earlier box, Tsai-Wu at the root, no "
+        "guards, no damping; JSON in results/paper_model/). Every optimum is one SAND Ipopt "
+        "solve from the converged analysis of its starting design, with its KKT certificate: "
+        "new default " + (kkt_text(list(s.values()), "sand_studies.json") if s else NOT_RUN)
+        + "; paper's model " + kkt_text(list(pm.values()), "paper_model/sand_studies.json")
+        + ". Stability of each optimum: `stable`/`UNSTABLE` from every eigenvalue of the "
+        "isolated rotor (collective and cyclic, hover / cruise, with the problem's structural "
+        "damping) and the whirl-flutter speed (rigid-blade proprotor on the XV-15 wing).", ""]
     return lines
 
 
-def _ideal_fm_bound(b: dict) -> float:
-    """F_M <= C_P,i / (C_P,i + C_P,0), C_P,i = C_T^1.5/sqrt(2), C_P,0 = sigma c_d0 / 8."""
-    ct = b["conditions"]["hover"]["ct_sigma_target"] * b["solidity"]
-    induced = ct**1.5 / math.sqrt(2.0)
-    return induced / (induced + b["solidity"] * b["cd0"] / 8.0)
-
-
-def ply_twist(d: dict) -> list[str]:
-    s, p = d["sand_studies.json"], d["paper_values.json"]["ply_twist"]
-    s1, s2 = s["ply_twist_S1"], s["ply_twist_S2"]
-    twist = s1["twist_deg"]
-    r0, r1 = p["twist_span_r_over_R"]
-    washout = twist[0] - twist[-1]
-    at_bound = sum(1 for t in twist if t > max(twist) - 1e-4)
-
-    def paper_cell(key):
-        r = p[key]
-        return (f"F_M {r['figure_of_merit']}, eta {r['eta']}, +{r['improvement_percent']}%; "
-                f"ply {r['ply_deg']} deg; twist {r['twist_deg']} deg")
-
-    same = abs(s1["objective"] - s2["objective"]) < SAME
-    s2_ply = float(s2["overrides"][-1].split("=")[1])
-    ours_s2 = (f"same optimum as S1 (our S2 ply angle is {s2_ply:+.2f} deg, close to the "
-               "baseline)" if same else
-               f"F_M {s2['hover']['metric']:.4f}, eta {s2['cruise']['metric']:.4f}, "
-               f"{_pct(s2['improvement_vs_baseline_percent'])}; ply {s2['ply_deg']:+.1f} deg")
-    return [
-        "## Twist + ply angle from S1 and S2", "", "| case | paper | rotornlp |", "|---|---|---|",
-        f"| S1 (baseline) | {paper_cell('S1')} (over r/R {r0:g}-{r1:g}) | "
-        f"F_M {s1['hover']['metric']:.4f}, eta {s1['cruise']['metric']:.4f}, "
-        f"{_pct(s1['improvement_vs_baseline_percent'])}; "
-        f"ply {s1['ply_deg']:+.1f} deg; twist {twist[0]:.1f} -> {twist[-1]:.1f} deg at the "
-        f"element midpoints ({-washout:.1f} deg) |",
-        f"| S2 (baseline with the Table 2 ply angle) | {paper_cell('S2')} | {ours_s2} |", "",
-        "The paper found two local optima trading built-in twist against extension–twist "
-        "coupling. Ours trades them the other way round: more built-in twist (washout "
-        f"{washout:.0f} deg against the paper's baseline {abs(p['baseline_twist_deg'])}) AND a "
-        "positive ply angle that twists the tip "
-        f"{s1['hover']['tip_elastic_twist_deg']:.0f} deg nose-up in hover and "
-        f"{s1['cruise']['tip_elastic_twist_deg']:.0f} deg in cruise. The twist of "
-        f"{at_bound} element(s) from the root sits at its upper bound ({max(twist):.0f} deg), "
-        "so the side constraints matter.", ""]
-
-
-def all_73(d: dict) -> list[str]:
-    s, p = d["sand_studies.json"], d["paper_values.json"]["all_73"]
-    a, a2 = s["all_73"], s["all_73_S2"]
-    runs = d["stability_all.json"]
-    same = "same from S1 and S2" if abs(a["objective"] - a2["objective"]) < SAME else (
-        f"from S2: objective {a2['objective']:.5f}")
-    lines = [
-        "## All 73 variables: a KKT point, but not a credible blade", "",
-        "| case | paper | rotornlp |", "|---|---|---|",
-        f"| all 73, every constraint of the paper but stability | F_M {p['figure_of_merit']}, "
-        f"eta {p['eta']}, +{p['improvement_percent']}% (from S2) | F_M "
-        f"{a['hover']['metric']:.4f}, eta {a['cruise']['metric']:.4f}, "
-        f"{_pct(a['improvement_vs_baseline_percent'])}; {same} |", "",
-        f"Active: {', '.join(a['active'])}. The optimizer makes the box torsionally very soft "
-        "outboard and puts non-structural mass at the root and the tip; the blade then carries "
-        f"{abs(a['hover']['tip_elastic_twist_deg']):.0f} deg of nose-down elastic twist at the "
-        f"tip in hover ({abs(a['cruise']['tip_elastic_twist_deg']):.0f} deg in cruise) with a "
-        f"hover collective of {a['hover']['collective_deg']:.0f} deg at 0.75R. That is a "
-        "legitimate stationary point of the equations as posed — every residual, bound and "
-        "constraint holds and the re-analysis from the stored states reproduces it — but no "
-        "rotor engineer would accept it: such a blade would diverge or flutter in torsion. "
-        "The paper imposes aeroelastic stability on this study; this row is what the model "
-        "does without it, not a comparison with the paper."]
-    A, C = runs.get("A"), runs.get("C")
-    if A and C and C.get("reported"):
-        rep = C["reported"]
-        gain = 100 * (rep["objective"] / a["xv15_baseline_objective"] - 1)
-        lines[-1] += (
-            " With it (`results/stability_all.md`, sequential linearized eigenvalue "
-            "constraints of `rotornlp.stability.constraint`, Re <= 0): from this collapsed "
-            f"optimum (max Re {A['unconstrained']['max_real_part']:+.1f} 1/s) the local method "
-            f"ends {A['status']} — every step that the linearized rows allow is infeasible or "
-            "raises the largest real part. Started instead from the stable ply + twist optimum "
-            "and kept stable at every accepted step (a feasible path), the 73-variable design "
-            f"improves from {C['start_objective']:.6f} to {rep['objective']:.6f} "
-            f"({_pct(gain)} over our baseline; paper +{p['improvement_percent']}%) "
-            + ("with every mode stable" if rep["stable"] else "NOT stable")
-            + f" (max Re {rep['max_real_part']['hover']:+.4f} 1/s "
-            f"hover, {rep['max_real_part']['cruise']:+.3f} cruise) and whirl flutter at "
-            f"{rep['whirl_flutter_kt']:.0f} kt (requirement "
-            f"{d['couplings.json']['whirl_requirement_kt']:.0f}); that run ended "
-            f"{C['status']} ({C['reason']}), so it is a stable improved design, not a "
-            "certified optimum of the stability-constrained problem.")
+def baseline(d: dict) -> list[str]:
+    p, pm = d["paper_values.json"]["baseline"], d[PM + "baseline.json"]
+    b = _new(d, "baseline.json")
+    rows = (("F_M (hover)", p["figure_of_merit"], "hover", "figure_of_merit"),
+            ("eta (cruise)", p["eta"], "cruise", "eta"),
+            ("tip elastic twist, hover (deg)", p["tip_elastic_twist_hover_deg"], "hover",
+             "tip_elastic_twist_deg"),
+            ("tip elastic twist, cruise (deg)", p["tip_elastic_twist_cruise_deg"], "cruise",
+             "tip_elastic_twist_deg"),
+            ("collective at 0.75R, hover (deg)", None, "hover", "collective_deg"),
+            ("alpha at 0.75R, hover (deg)", None, "hover", "alpha_075_deg"),
+            ("alpha at 0.75R, cruise (deg)", None, "cruise", "alpha_075_deg"))
+    t = (b or {}).get("torsion_frequency", {}).get("per_rev", {})
+    lines = ["## Baseline (analysis)", "", "| quantity | paper | new default | paper's model |",
+             "|---|---|---|---|"]
+    for label, ref, cond, key in rows:
+        new = b["conditions"][cond][key] if b else None
+        lines.append(f"| {label} | {'—' if ref is None else f'{ref:g}'} | {_f(new)} | "
+                     f"{_f(pm['conditions'][cond][key])} |")
+    w = d[PM + "sand_studies.json"]["ply_both"]["weights"]
+    for cond in t:
+        lines.append(f"| first torsion frequency estimate, {cond} (per rev) | — | "
+                     f"{t[cond]:.3f} | — |")
+    lines.append(f"| objective {w['hover']:g} F_M + {w['cruise']:g} eta | "
+                 f"{w['hover'] * p['figure_of_merit'] + w['cruise'] * p['eta']:.4f}"
+                 f" | {_f(b['objective'] if b else None, 5)} | {pm['objective']:.5f} |")
+    h = d["hover_sweep.json"]
+    if "design_thrust_check" in h:
+        c = h["design_thrust_check"]
+        lines += ["", f"Against the full-scale test (`hover_sweep.md`): at C_T/sigma "
+                  f"{h['paper_ct_sigma']} and {h['paper_rpm']:g} rpm the test ({c['test_run']})"
+                  f" has F_M {c['test']:.3f}; the new default gives {c['new_default']:.4f} "
+                  f"({c['new_default'] - c['test']:+.4f}, "
+                  f"{'within' if c['within'] else 'NOT within'} {c['tolerance']:g}), the "
+                  f"paper's model {c['paper_model']:.4f} "
+                  f"({c['paper_model'] - c['test']:+.4f}), the paper {p['figure_of_merit']} "
+                  f"({p['figure_of_merit'] - c['test']:+.4f}). The paper's cruise eta "
+                  f"{p['eta']} against the new default's "
+                  + (f"{b['conditions']['cruise']['eta']:.4f}" if b else NOT_RUN)
+                  + f" and the paper's model's {pm['conditions']['cruise']['eta']:.4f}."]
     return lines + [""]
 
 
-def inflow(d: dict) -> list[str]:
-    b = d["baseline.json"]
-    conv = b["inflow_convergence"]
-    change = abs(conv[-1]["figure_of_merit"] - conv[-2]["figure_of_merit"])
+# --- Table 2, S1/S2, all 73 -----------------------------------------------------------------
+def _study_cell(r, key: str) -> str:
+    if "hover" not in r:
+        return f"no optimum ({r['status']})"
+    fm = r["hover"]["metric"] if key != "cruise" else None
+    eta = r["cruise"]["metric"] if key != "hover" else None
+    return (f"{r['ply_deg']:+.2f} deg, {_fm_eta(fm, eta)}, "
+            f"{_pct(r['improvement_vs_baseline_percent'])} ({r['status']})")
+
+
+def table_2(d: dict) -> list[str]:
+    s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
+    t2 = d["paper_values.json"]["table_2"]
+    lines = ["## Table 2: ply angle only (ply, F_M / eta, gain over the baseline)", "",
+             "| case | paper | new default | new default: stability | paper's model |",
+             "|---|---|---|---|---|"]
+    for key, label, study in (("hover", "hover only", "ply_hover"),
+                              ("cruise", "cruise only", "ply_cruise"),
+                              ("both", "both conditions", "ply_both")):
+        ref = t2[key]
+        paper = (f"{ref['ply_deg']:+.2f} deg, {_fm_eta(ref['figure_of_merit'], ref['eta'])}, "
+                 f"{ref['improvement_percent']:+.2f}%")
+        new = _study_cell(s[study], key) if s and study in s else NOT_RUN
+        stab = _stability_cell(s[study].get("stability")) if s and study in s else "—"
+        lines.append(f"| {label} | {paper} | {new} | {stab} | {_study_cell(pm[study], key)} |")
+    return lines + [""] + guard_note(d)
+
+
+def guard_note(d: dict) -> list[str]:
+    """Why the fixed-box studies of the new default keep the torsion guard in cruise only."""
+    b, g = _new(d, "baseline.json"), d["sand_studies_all_guards.json"]
+    if not b or "torsion_frequency" not in b:
+        return []
+    t = b["torsion_frequency"]
+    fixed = [k for k in g if not k.startswith("all_73")]
+    runs = ", ".join(f"{k} {g[k]['status']} (primal infeasibility "
+                     f"{g[k]['kkt']['primal_infeasibility']:.2g})" for k in fixed)
     return [
-        "## Inflow resolution", "",
-        "With few radial states (the first default) the twist + ply optimum was a saw-tooth "
-        "twist (neighbouring elements differing by tens of degrees) and a negative angle of "
-        "attack at 0.75R: a coarse inflow cannot see element-scale changes of loading, so a "
-        "jagged loading paid no induced-power penalty. With too few Gauss points per element "
-        "for many states the inflow forcing aliased (F_M fell). The defaults are now "
-        f"{b['radial_states']} states and {b['gauss_points']} Gauss points per element "
-        f"(baseline F_M changes by {change:.0e} from {conv[-2]['radial_states']} to "
-        f"{conv[-1]['radial_states']} states, `baseline.md`), and the twist + ply optimum is "
-        "smooth and monotone.", ""]
+        "**The new default's torsion guard and the fixed box.** The baseline box's first "
+        f"torsion frequency estimate is {t['per_rev']['hover']:.2f}/rev in hover and "
+        f"{t['per_rev']['cruise']:.2f}/rev in cruise, against the guard's "
+        f"{t['minimum_per_rev']['hover']:g}/rev (`constraints.torsion_frequency_min_per_rev`"
+        "; the problem file's comment still quotes the earlier box). With the box fixed (ply "
+        "angle, ply + twist) the ply angle cannot lift it there, and with every guard the "
+        f"studies end {runs} (`sand_studies_all_guards.json`). The new-default rows of the "
+        "fixed-box studies (here, S1/S2, the layup families, rotor speed) therefore keep "
+        "the torsion guard in cruise only (`FIXED_BOX_OVERRIDES` of results/_paper_model.py);"
+        " the 73-variable study, which sizes the box, keeps it in both conditions.", ""]
 
 
+def _twist_cell(r) -> str:
+    if "hover" not in r:
+        return f"no optimum ({r['status']})"
+    t = r["twist_deg"]
+    return (f"F_M {r['hover']['metric']:.4f}, eta {r['cruise']['metric']:.4f}, "
+            f"{_pct(r['improvement_vs_baseline_percent'])}; ply {r['ply_deg']:+.1f} deg; twist "
+            f"{t[0]:.1f} -> {t[-1]:.1f} deg ({r['status']})")
+
+
+def ply_twist(d: dict) -> list[str]:
+    s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
+    p = d["paper_values.json"]["ply_twist"]
+    lines = ["## Twist + ply angle from S1 and S2", "",
+             "| case | paper | new default | new default: stability | paper's model |",
+             "|---|---|---|---|---|"]
+    for key, label, study in (("S1", "S1 (baseline)", "ply_twist_S1"),
+                              ("S2", "S2 (baseline with the Table 2 ply angle)",
+                               "ply_twist_S2")):
+        r = p[key]
+        paper = (f"F_M {r['figure_of_merit']}, eta {r['eta']}, +{r['improvement_percent']}%; "
+                 f"ply {r['ply_deg']} deg; twist {r['twist_deg']} deg")
+        new = _twist_cell(s[study]) if s else NOT_RUN
+        stab = _stability_cell(s[study].get("stability")) if s else "—"
+        lines.append(f"| {label} | {paper} | {new} | {stab} | {_twist_cell(pm[study])} |")
+    return lines + ["", "Twist: built-in twist at the first and last element midpoints."
+                    f" The paper's baseline twist is {p['baseline_twist_deg']} deg over r/R "
+                    f"{p['twist_span_r_over_R'][0]:g}-{p['twist_span_r_over_R'][1]:g}.", ""]
+
+
+def _blade_text(r) -> str:
+    h, c = r["hover"], r["cruise"]
+    return (f"tip elastic twist {h['tip_elastic_twist_deg']:+.1f} deg hover / "
+            f"{c['tip_elastic_twist_deg']:+.1f} cruise, collective at 0.75R "
+            f"{h['collective_deg']:.1f} / {c['collective_deg']:.1f} deg")
+
+
+def all_73(d: dict) -> list[str]:
+    s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
+    p = d["paper_values.json"]["all_73"]
+    runs = d["stability_all.json"]
+    a_pm = pm["all_73"]
+    lines = ["## All 73 variables", "", "| case | paper | new default | paper's model |",
+             "|---|---|---|---|"]
+    paper = (f"F_M {p['figure_of_merit']}, eta {p['eta']}, +{p['improvement_percent']}% "
+             f"(from S2, stability imposed)")
+    for study, label in (("all_73", "from S1"), ("all_73_S2", "from S2")):
+        new = "—"
+        if s:
+            r = s[study]
+            new = (f"F_M {r['hover']['metric']:.4f}, eta {r['cruise']['metric']:.4f}, "
+                   f"{_pct(r['improvement_vs_baseline_percent'])} ({r['status']}); "
+                   f"{_stability_cell(r.get('stability'))}; {_blade_text(r)}")
+        q = pm[study]
+        old = (f"F_M {q['hover']['metric']:.4f}, eta {q['cruise']['metric']:.4f}, "
+               f"{_pct(q['improvement_vs_baseline_percent'])} ({q['status']}, no stability "
+               f"imposed); {_blade_text(q)}")
+        lines.append(f"| {label} | {paper if study == 'all_73_S2' else '—'} | {new} | {old} |")
+    C = runs.get("C")
+    if C and C.get("reported"):
+        rep = C["reported"]
+        gain = 100 * (rep["objective"] / a_pm["xv15_baseline_objective"] - 1)
+        lines.append(f"| paper's model, stability imposed (`stability_all.md`, run C) | "
+                     f"+{p['improvement_percent']}% | — | objective {rep['objective']:.5f}, "
+                     f"{_pct(gain)}, {'stable' if rep['stable'] else 'UNSTABLE'} (max Re "
+                     f"{rep['max_real_part']['hover']:+.4f} / "
+                     f"{rep['max_real_part']['cruise']:+.3f} 1/s, whirl "
+                     f"{rep['whirl_flutter_kt']:.0f} kt); run ended {C['status']} |")
+    lines.append("")
+    if s:
+        r = s["all_73"]
+        st = r.get("stability") or {}
+        lines += [
+            "With the new default the 73-variable optimum "
+            + ("is stable as found, so imposing stability (the paper's setting) leaves it "
+               "unchanged: the stability rows would be inactive" if st.get("stable") else
+               "is NOT stable; the stability-imposed run is not in this page")
+            + f". Its gain {_pct(r['improvement_vs_baseline_percent'])} stands beside the "
+            f"paper's +{p['improvement_percent']}%. Active at that optimum: "
+            f"{', '.join(r['active']) or 'none'}. With the paper's model the same study "
+            f"collapsed to a torsionally hinged blade ({_blade_text(a_pm)}) that only the "
+            "stability constraint and the guards exclude.", ""]
+    return lines
+
+
+# --- couplings --------------------------------------------------------------------------------
 FAMILIES = (  # (study, label, paper table key or other-couplings key)
     ("cas_flap", "flap–twist (CAS, Table 3)", "table_3"),
     ("cas_lag", "lag–twist (CAS, Table 4)", "table_4"),
@@ -244,149 +330,78 @@ def _paper_cell(paper, key, weights) -> str:
         return '(paper: "buys little")'
     if key.startswith("table_"):
         ref = paper[key][weights]
-        return f"{ref['ply_deg']:.2f}, {ref['improvement_percent']:+.2f}%"
+        return f"{ref['ply_deg']:+.2f} deg, {ref['improvement_percent']:+.2f}%"
     return f"{paper['other_couplings'][key]:+.1f}%"
 
 
-def coupling_table(d: dict) -> list[str]:
-    c, paper = d["couplings.json"], d["paper_values.json"]
-    studies, base = c["studies"], c["baseline"]
-    primary = [r for r in studies if not r["extra_start"]]
-    active = sorted({a for r in primary for a in r["active"]})
+def _family_cell(studies, name, weights) -> str:
+    r = _best(studies, name, weights)
+    if r is None:
+        return "—"
+    return f"{_angles(r)} deg, {r['improvement_percent']:+.2f}% ({r['status']})"
+
+
+def couplings(d: dict) -> list[str]:
+    c, pm = _new(d, "couplings.json"), d[PM + "couplings.json"]
+    paper = d["paper_values.json"]
     lines = [
         "## Tables 3 and 4 and the other couplings (layup families)", "",
-        "Regenerate: `python results/make_couplings.py` (`couplings.json`, `couplings.md`). "
-        "Paper set-up: ply angle(s) only, angle-of-attack limits at 0.75R as the only "
-        "design-dependent constraints (Tsai-Wu off: `constraints.tsai_wu_max=null`), start "
-        "-5 deg for every angle. Improvements over our baseline of the same quantity (F_M "
-        f"{base['figure_of_merit']:.4f}, eta {base['eta']:.4f}, objective "
-        f"{base['objective']:.5f}, CUS {base['ply_deg']:g} deg); every optimum with its KKT "
-        f"certificate ({kkt_text(studies, 'couplings.json')}). "
-        + ("No constraint is active in any of these optima (first starts)." if not active
-           else f"Active in some optimum: {', '.join(active)}.")
-        + " The family rules are in `problems/xv15.yaml` and "
-        "`rotornlp.section.thinwall.LayupRule`.", "",
-        "| family | case | paper ply (deg), gain | rotornlp ply (deg) | rotornlp F_M / eta | "
-        "rotornlp gain |", "|---|---|---|---|---|---|"]
+        "Paper set-up: ply angle(s) only, the angle-of-attack limits at 0.75R the only "
+        "design-dependent constraints of the paper (Tsai-Wu off), start "
+        f"{next(r for r in pm['studies'] if r['study'] == 'cas_flap')['start_deg'][0]:g} deg "
+        "(CUS from its baseline angle); the new "
+        "default keeps its guards. Gains over each model's own baseline of the same quantity "
+        + (f"(new default: F_M {c['baseline']['figure_of_merit']:.4f}, eta "
+           f"{c['baseline']['eta']:.4f}; " if c else "(")
+        + f"paper's model: F_M {pm['baseline']['figure_of_merit']:.4f}, eta "
+        f"{pm['baseline']['eta']:.4f}). Regenerate: `python results/make_couplings.py`.", "",
+        "| family | case | paper | new default | new default: stability (both) | "
+        "paper's model |", "|---|---|---|---|---|---|"]
     for name, label, key in FAMILIES:
-        for k, weights in enumerate(("hover", "cruise", "both")):
-            r = _best(studies, name, weights)
-            if r is None:
+        for weights in ("hover", "cruise", "both"):
+            if _best(pm["studies"], name, weights) is None:
                 continue
-            fm = r["figure_of_merit"] if weights != "cruise" else None
-            eta = r["eta"] if weights != "hover" else None
-            lines.append(f"| {label if k == 0 or _best(studies, name, 'hover') is None else ''}"
-                         f" | {weights} | {_paper_cell(paper, key, weights)} | {_angles(r)} | "
-                         f"{_fm_eta(fm, eta)} | {r['improvement_percent']:+.2f}% |")
+            new = _family_cell(c["studies"], name, weights) if c else NOT_RUN
+            stab = "—"
+            if c and weights == "both":
+                row = next((r for r in c["studies"] if r["study"] == name
+                            and r["weights"] == "both" and "stability" in r), None)
+                stab = _stability_cell(row["stability"]) if row else "—"
+            lines.append(f"| {label} | {weights} | {_paper_cell(paper, key, weights)} | {new} | "
+                         f"{stab} | {_family_cell(pm['studies'], name, weights)} |")
+    if c:
+        rows = c["studies"]
+        better = sum(1 for r in rows if r["objective"] >= r["start_objective"] - SAME)
+        negative = sorted({f"{r['study']} {r['weights']}" for r in rows
+                           if r["improvement_percent"] < 0 and not r["extra_start"]})
+        lines += ["", f"New default: {better} of the {len(rows)} optima (all starts) improve "
+                  "on their own starting design; a negative gain ("
+                  + (", ".join(negative) or "none") + ") means that the family's best "
+                  "optimum from its start(s) lies below "
+                  "the CUS baseline design (another layup, not a failed solve); the "
+                  "single-angle families were started from one point only, so a better "
+                  "local optimum of theirs is not excluded."]
     return lines + [""]
 
 
-def coupling_reading(d: dict) -> list[str]:
-    c, paper = d["couplings.json"], d["paper_values.json"]
-    studies, base, unc = c["studies"], c["baseline"], c["uncoupled_0deg"]
-    unc_gain = 100 * (unc["objective"] / base["objective"] - 1)
-    ratios = []
-    for name, _, key in FAMILIES:
-        for weights in ("hover", "cruise", "both"):
-            r = _best(studies, name, weights)
-            if r is None or key is None:
-                continue
-            ref = (paper[key][weights]["improvement_percent"] if key.startswith("table_")
-                   else paper["other_couplings"][key])
-            ratios.append(ref / r["improvement_percent"])
-    both = {name: _best(studies, name, "both") for name, _, _ in FAMILIES}
-    worth = sorted(((100 * (r["objective"] / unc["objective"] - 1), name)
-                    for name, r in both.items() if r is not None), reverse=True)
-    worth_text = ", ".join(f"{w:+.2f} ({name})" for w, name in worth)
-    cus, per_element, per_ply = both["cus"], both["cus_element"], both["cus_ply"]
-    fc = [r for r in studies if r["study"] == "fully_coupled"]
-    fc_gap = max(r["objective"] for r in fc) - min(r["objective"] for r in fc)
-    return [
-        f"Every gain is {min(ratios):.0f} to {max(ratios):.0f} times smaller than the paper's "
-        f"(ratios of the gains in the table), as for Table 2. About {unc_gain:+.2f}% of each "
-        f"is only leaving the baseline's CUS {base['ply_deg']:g} deg: the uncoupled box (every "
-        f"ply {unc['ply_deg']:g} deg, an analysis) already gives {unc['objective']:.5f}. "
-        f"Measured from there, the coupling itself is worth (percent, both conditions): "
-        f"{worth_text}.", "",
-        "What agrees with the paper: extension–bending couplings are the least useful; the "
-        "fully coupled box buys hardly more than simpler layups; one angle per ply through the "
-        f"thickness buys nothing ({per_ply['objective']:.5f} against {cus['objective']:.5f} "
-        "with one angle); one angle per element buys little "
-        f"({per_element['improvement_percent'] - cus['improvement_percent']:+.2f} points, the "
-        f"angle between {min(per_element['ply_deg']):+.1f} and {max(per_element['ply_deg']):+.1f}"
-        f" deg: {per_element['ply_deg'][0]:+.1f} at the root element, "
-        f"{per_element['ply_deg'][-1]:+.1f} at the tip). What does not: in our model CUS is "
-        "among the weakest of the twist couplings, in the paper the strongest. Our CUS "
-        "optimum sits near 0 deg (our box twists two to three times more per degree, "
-        "`baseline.md`), and one CUS angle cannot give the spanwise twist distribution the "
-        "rotor wants; flap–twist coupling, driven by the flap moment that peaks at the root, "
-        "distributes its twist differently. The ply-angle signs of the CAS rows cannot be "
-        "compared: the paper does not say which wall carries +theta and its Fig. 12 is not in "
-        "our copy. The multi-angle families were started from several points (`couplings.md`;"
-        f" fully coupled: optima {fc_gap:.0e} apart in objective).", ""]
-
-
-def coupling_stability(d: dict) -> list[str]:
-    c = d["couplings.json"]
-    both = [r for r in c["studies"] if "stability" in r]
-    rows = []
-    for r in both:
-        st = r["stability"]
-        mr = st["max_real_part"]
-        rows.append(f"{r['study']}{'' if r['vary'] == 'none' else ' per ' + r['vary']}: "
-                    f"hover {mr['hover']:+.2f} ({st['least_damped']['hover']['type']}), cruise "
-                    f"{mr['cruise']:+.2f} ({st['least_damped']['cruise']['type']})"
-                    f"{' — stable' if st['stable'] else ''}")
-    stable = [r["study"] for r in both if r["stability"]["stable"]]
-    flutter = sorted({round(r["stability"]["flutter_speed_kt"]) for r in both})
-    sweep_lines = []
-    for family, points in c["stability_sweep"].items():
-        ok = [p for p in points if max(p["max_real_part"].values()) <= 0.0]
-        worst = max(points, key=lambda p: max(p["max_real_part"].values()))
-        sweep_lines.append(
-            f"{family}: stable grid angles "
-            + (", ".join(f"{p['ply_deg']:g}" for p in ok) or "none")
-            + f" (largest real part {max(worst['max_real_part'].values()):+.1f} 1/s at "
-            f"{worst['ply_deg']:g} deg)")
-    window = d["stability_constrained.json"]["crossings"]["cyclic"]
-    return [
-        "Stability of these optima (`couplings.md`, \"Stability of the optima\"; the paper's "
-        "coupling studies impose only the angle-of-attack limits and say that \"imposing other "
-        "constraints including strength and stability would decrease the improvement "
-        "attainable\"), largest real parts in 1/s (mode): " + "; ".join(rows) + ". Stable: "
-        + (", ".join(stable) or "none") + ". A ply-angle sweep of the single-angle families "
-        "(baseline blade otherwise): " + "; ".join(sweep_lines) + ". The 1-deg CUS sweep of "
-        "`stability_constrained.md` finds the hover cyclic sign changes at "
-        + ", ".join(f"{x:+.2f}" for x in window) + " deg (the narrow window between grid "
-        "points where the stability-constrained CUS optimum lies). These are model results "
-        "without structural damping, not validated against any test (the paper makes the "
-        "same caveat for its own stability results). Whirl flutter: "
-        + ", ".join(f"{f} kt" for f in flutter) + " for every row (the whirl model is a "
-        "rigid-blade proprotor, so the ply angles do not change it).", ""]
-
-
-def _gain(study, condition) -> float:
-    c = study["conditions"][condition]
-    return 100.0 * (c["metric"] / c["start_metric"] - 1.0)
-
-
+# --- rotor speed --------------------------------------------------------------------------------
 def _speed_cell(study, condition) -> str:
     c = study["conditions"][condition]
     metric = "F_M" if condition == "hover" else "eta"
+    gain = 100.0 * (c["metric"] / c["start_metric"] - 1.0)
     return (f"{c['rpm']:.1f} rpm ({', '.join(study['active_constraints']) or 'interior'}), "
-            f"{metric} {c['metric']:.4f} ({_pct(_gain(study, condition))})")
+            f"{metric} {c['metric']:.4f} ({_pct(gain)}, {study['status']})")
 
 
 def rotor_speed(d: dict) -> list[str]:
-    r, paper = d["rotor_speed.json"], d["paper_values.json"]
+    r, pm = _new(d, "rotor_speed.json"), d[PM + "rotor_speed.json"]
+    paper = d["paper_values.json"]
     ps, pb = paper["rotor_speed"], paper["baseline"]
-    ct, th, ply = r["studies"]["ct_sigma"], r["studies"]["thrust"], r["studies"]["ply_only"]
     hover_gain = 100 * (ps["hover_initial_ply"]["figure_of_merit"] / pb["figure_of_merit"] - 1)
     rows = [
         ("hover, initial ply", "hover_initial_ply", "hover",
          f"{ps['hover_initial_ply']['rpm']} rpm, F_M {ps['hover_initial_ply']['figure_of_merit']}"
          f" ({_pct(hover_gain)})"),
-        ("hover, initial ply, wider rpm bounds", "hover_initial_ply_wide_bounds", "hover", "—"),
         ("cruise, initial ply", "cruise_initial_ply", "cruise",
          f"{ps['cruise_initial_ply']['rpm']} rpm, eta {ps['cruise_initial_ply']['eta']}"),
         ("cruise, optimal ply", "cruise_optimal_ply", "cruise",
@@ -396,60 +411,131 @@ def rotor_speed(d: dict) -> list[str]:
          f"< {ps['gain_left_hover_percent_below']}%"),
     ]
     lines = [
-        "## Rotor speed", "",
-        "Regenerate: `python results/make_rotor_speed.py` (`rotor_speed.json`, "
-        "`rotor_speed.md`, `rotor_speed.png`). The rotor speed of a condition is an NLP "
-        "variable (`design.rotor_speed.free`), with the shaft torque limit "
-        f"{r['torque_limit_N_m']:,.0f} N m and helical tip-Mach limits "
-        f"({r['tip_mach_max']['hover']:g} hover, {r['tip_mach_max']['cruise']:g} cruise; "
-        "assumptions) as constraint rows. We ran the study twice: holding C_T/sigma, as the "
-        "paper states its conditions, and holding the thrust (`trim: thrust`), as its eq. 26 "
-        "and a rotorcraft engineer would (weight in hover, drag in cruise). Every optimum with "
-        "its Ipopt status and KKT certificate is in `rotor_speed.md`.", "",
-        "| case | paper | rotornlp, C_T/sigma held | rotornlp, thrust held |",
-        "|---|---|---|---|"]
+        "## Rotor speed (the paper's hover optimum above the nominal rpm)", "",
+        f"Shaft torque limit {pm['torque_limit_N_m']:,.0f} N m, tip-Mach limits of the "
+        "problem file; `C_T/sigma held` as the paper states its conditions, `thrust held` "
+        "as its eq. 26 implies. Regenerate: `python results/make_rotor_speed.py`.", "",
+        "| case | trim | paper | new default | paper's model |", "|---|---|---|---|---|"]
     for label, key, condition, paper_cell in rows:
-        lines.append(f"| {label} | {paper_cell} | {_speed_cell(ct[key], condition)} | "
-                     f"{_speed_cell(th[key], condition)} |")
-    joint = {k: 100 * (s["joint_ply_rpm"]["objective"] / ply["objective"] - 1)
-             for k, s in (("ct", ct), ("th", th))}
-    lines += [f"| joint ply + rpm against ply only | — | {_pct(joint['ct'])} | "
-              f"{_pct(joint['th'])} |", ""]
-    cruise = th["cruise_optimal_ply"]["conditions"]["cruise"]
-    airspeed = d["baseline.json"]["conditions"]["cruise"]["airspeed_kt"] * 1852.0 / 3600.0
-    paper_rpm = (cruise["thrust_N"] * airspeed / (ps["cruise_optimal_ply"]["eta"]
-                 * r["torque_limit_N_m"]) * 30.0 / math.pi)
-    lines += [
-        "Cruise: the paper held the thrust. Its cruise numbers obey P = T V / eta with our "
-        f"cruise thrust ({cruise['thrust_N']:,.0f} N at "
-        f"{d['baseline.json']['conditions']['cruise']['airspeed_kt']:.0f} kt): with its eta "
-        f"{ps['cruise_optimal_ply']['eta']} the torque T V / (eta Omega) reaches "
-        f"{r['torque_limit_N_m']:,.0f} N m at {paper_rpm:.1f} rpm, and it reports "
-        f"{ps['cruise_optimal_ply']['rpm']} rpm \"at the torque limit\". Holding the thrust, "
-        "ours finds the same behaviour (a lower rpm helps until the torque limit binds); our "
-        "torque-limited rpm is lower because our eta is higher. Holding C_T/sigma, thrust and "
-        "torque fall as Omega^2 and the torque limit can never bind at a lower rpm.", "",
-        "Hover: we disagree in direction. The paper finds its optimum above "
-        f"{pb['hover_rpm']:g} rpm; in our model F_M rises as the rpm falls under both trims. "
-        "With C_T/sigma held only compressibility and the elastic deformation change with "
-        f"Omega, and at the {r['ply_initial_deg']:g}-deg ply angle the centrifugal "
-        "extension–twist coupling twists the blade nose-up, which hurts hover; with the thrust "
-        "held C_T/sigma rises as the rpm falls and, with a constant c_d0 and no stall model, "
-        "F_M rises until the alpha limit. A hover optimum at a higher rpm needs a loss that "
-        "grows at high C_T/sigma (drag rising with c_l, stall), which the paper's Table 1 "
-        "airfoil data do not define and its eq. 12 does not have. The paper's \"under "
-        f"{ps['gain_left_hover_percent_below']}% left in hover after the ply optimization\" is "
-        f"reproduced with C_T/sigma held ({_pct(_gain(ct['hover_optimal_ply'], 'hover'))}), for "
-        "its own reason: at fixed C_T/sigma the rpm acts through the centrifugal coupling "
-        "twist, which the ply optimum has already set.", ""]
-    return lines
+        for trim in ("ct_sigma", "thrust"):
+            new = _speed_cell(r["studies"][trim][key], condition) if r else NOT_RUN
+            lines.append(f"| {label} | {trim} held | {paper_cell if trim == 'ct_sigma' else ''}"
+                         f" | {new} | {_speed_cell(pm['studies'][trim][key], condition)} |")
+    return lines + [""]
+
+
+# --- Tables 5-7 ---------------------------------------------------------------------------------
+FE_ROWS = (("Table 5 (both)", "table_5", "both", "fe_ply"),
+           ("Table 6 S1", "table_6", "S1", "fe_ply_twist_S1"),
+           ("Table 6 S2", "table_6", "S2", "fe_ply_twist_S2"),
+           ("Table 7 S1", "table_7", "S1", "fe_pretwist_ply_twist_S1"),
+           ("Table 7 S2", "table_7", "S2", "fe_pretwist_ply_twist_S2"))
+
+
+def _fe_cell(r) -> str:
+    return (f"ply {r['ply_deg']:+.2f} deg, {_fm_eta(r.get('hover'), r.get('cruise'))}, "
+            f"objective {r['objective']:.5f} ({r['status']})")
+
+
+def fe_tables(d: dict) -> list[str]:
+    f, pm = _new(d, "fe_optimization.json"), d[PM + "fe_optimization.json"]
+    paper = d["paper_values.json"]
+    lines = ["## Tables 5-7: finite-element sections (the paper's VABS role)", "",
+             "| case | paper | new default | paper's model |", "|---|---|---|---|"]
+    for label, table, key, row in FE_ROWS:
+        ref = paper[table][key]
+        cell = (f"ply {ref['ply_deg']:+.2f} deg, {_fm_eta(ref['figure_of_merit'], ref['eta'])}"
+                f", {ref['improvement_percent']:+.2f}%")
+        new = _fe_cell(f[row]) if f else NOT_RUN
+        lines.append(f"| {label} | {cell} | {new} | {_fe_cell(pm[row])} |")
+    return lines + [""]
+
+
+# --- reading ------------------------------------------------------------------------------------
+def _gain_of(rows, key):
+    r = rows.get(key)
+    return r["improvement_vs_baseline_percent"] if r and "hover" in r else None
+
+
+def reading(d: dict) -> list[str]:
+    s, pm = _new(d, "sand_studies.json"), d[PM + "sand_studies.json"]
+    b, bpm = _new(d, "baseline.json"), d[PM + "baseline.json"]
+    p = d["paper_values.json"]
+    if not (s and b):
+        return ["## Reading", "", "The new-default SAND studies are " + NOT_RUN + ".", ""]
+    hb, hpm = b["conditions"]["hover"], bpm["conditions"]["hover"]
+    cb, cpm = b["conditions"]["cruise"], bpm["conditions"]["cruise"]
+    fm_p, eta_p = p["baseline"]["figure_of_merit"], p["baseline"]["eta"]
+    above = hb["figure_of_merit"] > fm_p and cb["eta"] > eta_p
+    lines = [
+        "## Reading", "",
+        f"* Baseline. The new default lowers F_M from {hpm['figure_of_merit']:.4f} to "
+        f"{hb['figure_of_merit']:.4f} and eta from {cpm['eta']:.4f} to {cb['eta']:.4f} "
+        f"(paper {fm_p}, {eta_p}): drag rising with c_l and Mach, stall and Prandtl's tip "
+        "loss are losses the paper's stated model (thin airfoil, one c_d0) does not have. "
+        + ("Both are still above the paper's: the paper's model must have carried losses "
+           "it does not state (baseline.md), or the paper's blade differs from ours (its box "
+           "is not published)." if above else "")
+        + f" The elastic twist changes sign: tip {hpm['tip_elastic_twist_deg']:+.1f} -> "
+        f"{hb['tip_elastic_twist_deg']:+.1f} deg in hover (paper "
+        f"{p['baseline']['tip_elastic_twist_hover_deg']:+g}); not separated here: the section "
+        "data's pitching moments (the thin airfoil has none) and the rebuilt box both "
+        "change it."]
+    rows = [("ply angle only, both", "ply_both", p["table_2"]["both"]["improvement_percent"]),
+            ("ply + twist S1", "ply_twist_S1", p["ply_twist"]["S1"]["improvement_percent"]),
+            ("all variables (from S1)", "all_73", p["all_73"]["improvement_percent"])]
+    def new_gain(k):
+        g = _gain_of(s, k)
+        return s[k]["status"] if g is None else _pct(g)
+
+    text = "; ".join(f"{label}: new default {new_gain(k)}, paper's model "
+                     f"{_pct(_gain_of(pm, k))}, paper {ref:+.2f}%" for label, k, ref in rows)
+    below = all((_gain_of(m, k) or 0.0) < ref for m in (s, pm) for _, k, ref in rows)
+    lines.append(f"* Tailoring gains over each model's own baseline: {text}. "
+                 + ("Every gain of rotornlp stays below the paper's; our baseline box (the "
+                    "paper's is not published) is one documented cause (baseline.md)."
+                    if below else "Not every rotornlp gain is below the paper's."))
+    r = _new(d, "rotor_speed.json")
+    if r:
+        h = r["studies"]["thrust"]["hover_initial_ply"]
+        hp = d[PM + "rotor_speed.json"]["studies"]["thrust"]["hover_initial_ply"]
+        nominal, paper_rpm = p["baseline"]["hover_rpm"], p["rotor_speed"]["hover_initial_ply"]
+        rpm = h["conditions"]["hover"]["rpm"]
+        lines.append(
+            f"* Hover rotor speed, thrust held: the new default's optimum is at {rpm:.1f} rpm "
+            f"({', '.join(h['active_constraints']) or 'interior'}); the paper's model's at "
+            f"{hp['conditions']['hover']['rpm']:.1f} rpm "
+            f"({', '.join(hp['active_constraints']) or 'interior'}); the paper's at "
+            f"{paper_rpm['rpm']} rpm (nominal {nominal:g}). "
+            + ("With stall and drag rise a loss now grows with C_T/sigma, so F_M has an "
+               "interior maximum in rpm, as the paper's has; ours lies "
+               + ("below" if rpm < nominal else "above") + " the nominal rpm."
+               if not h["active_constraints"] else "The optimum is at a bound."))
+    stable = [k for k, r in s.items() if (r.get("stability") or {}).get("stable")]
+    unstable = [k for k, r in s.items() if r.get("stability") and not r["stability"]["stable"]]
+    a73 = s["all_73"]
+    lines.append(
+        "* Stability (post-check of every new-default optimum, with the problem's structural "
+        "damping): stable " + (", ".join(stable) or "none") + "; unstable "
+        + (", ".join(unstable) or "none") + ". "
+        + (f"The 73-variable optimum of the new default keeps its tip elastic twist at "
+           f"{a73['hover']['tip_elastic_twist_deg']:+.1f} deg in hover (the guard) instead of "
+           f"the paper's model's {pm['all_73']['hover']['tip_elastic_twist_deg']:+.0f} deg; "
+           if "hover" in a73 else "")
+        + "the same blade has a hover collective of "
+        + (f"{a73['hover']['collective_deg']:.1f} deg at 0.75R, " if "hover" in a73 else "")
+        + "which a rotor engineer would question before the optimizer's gain. Where the "
+        "post-check lists a real part without structural damping far above "
+        "zero, the verdict rests on the damping (stiffness-proportional: it damps the "
+        "high-frequency modes most), which the lead should weigh before calling such a "
+        "design stable.")
+    return lines + [""]
 
 
 def render(data: dict) -> str:
     """paper_comparison.md from the study JSON and paper_values.json (nothing solved)."""
-    lines = (header(data) + table_2(data) + ply_twist(data) + all_73(data) + inflow(data)
-             + coupling_table(data) + coupling_reading(data) + coupling_stability(data)
-             + rotor_speed(data))
+    lines = (header(data) + baseline(data) + table_2(data) + ply_twist(data) + all_73(data)
+             + couplings(data) + rotor_speed(data) + fe_tables(data) + reading(data))
     return "\n".join(lines)
 
 

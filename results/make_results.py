@@ -4,6 +4,7 @@ the ply + twist starts S1/S2, all 73 variables): see results/README.md.
     python results/make_results.py            # baseline, ply sweep, SAND studies (~10 min)
     python results/make_results.py --quick --out DIR   # baseline, ply sweep, ply-only study
     python results/make_results.py --render   # baseline.md from the stored JSON
+    python results/make_results.py --paper-model --out results/paper_model   # the paper's model
 
 Compute writes ``baseline.json`` (the analysis of the baseline: both conditions, the Newton
 convergence, the inflow-state convergence of F_M), ``ply_sweep.json`` / ``ply_sweep.png`` and
@@ -28,6 +29,14 @@ from rotornlp.model import GAUSS_POINTS
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _paper_model import (  # noqa: E402
+    FIXED_BOX_OVERRIDES,
+    PAPER_MODEL_OVERRIDES,
+    model_record,
+    split_paper_model,
+)
+
 HERE = Path(__file__).resolve().parent
 PROBLEM = str(HERE.parent / "problems" / "xv15.yaml")
 INPUTS = ("baseline.json", "ply_sweep.json", "sand_studies.json", "paper_values.json")
@@ -35,6 +44,7 @@ OUTPUT = "baseline.md"
 WRITES = ("baseline.json", "ply_sweep.json", "sand_studies.json")  # its compute's JSON
 QUICK = True  # compute(quick=True): baseline, ply sweep, the ply-only SAND study
 INFLOW_STATES = (8, 12, 16, 20)
+MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
 STUDIES = {
     "ply_both": ["design.study=ply"],
     "ply_hover": ["design.study=ply", "objective.weights.hover=1.0",
@@ -62,13 +72,14 @@ def _condition_record(problem, solution) -> dict:
 
 def baseline() -> dict:
     """The baseline analysis (both conditions) and F_M against the number of inflow states."""
-    problem = load_problem(PROBLEM)
+    problem = load_problem(PROBLEM, MODEL_OVERRIDES)
     t0 = time.perf_counter()
     res = solve_analysis(problem)
     seconds = time.perf_counter() - t0
     convergence = []
     for states in INFLOW_STATES:
-        r = solve_analysis(load_problem(PROBLEM, overrides=[f"inflow.radial_states={states}"]))
+        r = solve_analysis(load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES,
+                                                              f"inflow.radial_states={states}"]))
         convergence.append({"radial_states": states, "converged": r.converged,
                             "figure_of_merit": r.conditions["hover"].outputs["figure_of_merit"]})
     return {"objective": res.objective, "converged": res.converged, "analysis_seconds": seconds,
@@ -82,10 +93,29 @@ def baseline() -> dict:
             "inflow_convergence": convergence}
 
 
+def baseline_torsion_frequency() -> dict:
+    """The first-torsion frequency estimate (per rev, rotornlp.guards, the row of
+    constraints.torsion_frequency_min_per_rev) of the baseline design in each condition, from
+    the SAND constraint rows at the converged baseline analysis."""
+    problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, "design.study=ply"])
+    sand = SandProblem(problem)
+    w0, _ = sand.start_from_analysis()
+    g = np.asarray(sand.functions(w0)[1], dtype=float).ravel()
+    out, i = {}, 0
+    for block in sand.blocks:
+        n = len(block.lower)
+        if block.name.startswith("torsion_frequency_"):
+            out[block.name.removeprefix("torsion_frequency_")] = float(np.sqrt(g[i]))
+        i += n
+    return {"per_rev": out, "minimum_per_rev": {
+        k: float(v) for k, v in problem.constraints.torsion_frequency_min.items()}}
+
+
 def ply_sweep(angles) -> list[dict]:
     out = []
     for ply in angles:
-        q = load_problem(PROBLEM, overrides=[f"section.layup.ply_angle_deg={float(ply)!r}"])
+        q = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES,
+                                            f"section.layup.ply_angle_deg={float(ply)!r}"])
         r = solve_analysis(q)
         row = {"ply_deg": float(ply), "converged": r.converged,
                "beta_14": float(np.mean(r.blade["beta_14"]))}
@@ -119,8 +149,34 @@ def plot_ply_sweep(sweep: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def stability_record(sand, res) -> dict:
+    """The stability post-check of an optimum (rotornlp.stability.constraint.post_check, not
+    enforced): stable, the largest real part of each condition (with the problem's structural
+    damping and without it), the rigid-blade whirl-flutter speed and its requirement."""
+    from rotornlp.stability.constraint import post_check
+
+    _, info = post_check(sand, res, enforce=False)
+    check = info["stability"]
+    out = {"stable": info["stable"], "seconds": info["seconds"]}
+    for name in sand.condition_names:
+        out[name] = {"max_real_part": check[name]["max_real_part"]}
+        bare = check[name].get("without_structural_damping") or {}
+        if "max_real_part" in bare:
+            out[name]["max_real_part_undamped"] = bare["max_real_part"]
+    whirl = check.get("whirl_flutter") or {}
+    out["whirl_flutter_kt"] = whirl.get("flutter_speed_kt")
+    out["whirl_requirement_kt"] = whirl.get("requirement_kt")
+    return out
+
+
 def sand_study(overrides) -> dict:
-    problem = load_problem(PROBLEM, overrides=overrides)
+    """One SAND optimum from the baseline analysis, with its stability post-check. With the
+    new default, a study with the box fixed (not ``design.study=all``) keeps the torsion
+    frequency guard in cruise only (results/_paper_model.py FIXED_BOX_OVERRIDES: the
+    baseline box violates it in hover); the overrides are in the row."""
+    if not MODEL_OVERRIDES and "design.study=all" not in overrides:
+        overrides = [*FIXED_BOX_OVERRIDES, *overrides]
+    problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, *overrides])
     t0 = time.perf_counter()
     sand = SandProblem(problem)
     w0, base = sand.start_from_analysis()
@@ -140,6 +196,7 @@ def sand_study(overrides) -> dict:
             row[name]["metric"] = o["metric"]
         row["twist_deg"] = np.degrees(res.design.twist).tolist()
         row["active"] = [n for n, c in res.constraints.items() if c["active"]]
+        row["stability"] = stability_record(sand, res)
     return row
 
 
@@ -157,14 +214,20 @@ def improvement_percent(objective: float, baseline_objective: float) -> float:
     return 100.0 * (objective / baseline_objective - 1.0)
 
 
-def sand_studies(metrics: dict, quick: bool = False) -> dict:
-    """The SAND studies (quick: the ply-only one), each against the XV-15 baseline."""
-    names = ["ply_both"] if quick else list(STUDIES)
-    rows = {name: sand_study(STUDIES[name]) for name in names}
-    if not quick:  # S2: the baseline with the optimum ply angle of the combined ply study
-        s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
-        rows["ply_twist_S2"] = sand_study(["design.study=ply_twist"] + s2)
-        rows["all_73_S2"] = sand_study(["design.study=all"] + s2)
+def sand_studies(metrics: dict, quick: bool = False, only=None, stored=None) -> dict:
+    """The SAND studies (quick: the ply-only one), each against the XV-15 baseline; ``only``:
+    these studies, the others taken from ``stored`` (a sand_studies.json)."""
+    names = ["ply_both"] if quick else [*STUDIES, "ply_twist_S2", "all_73_S2"]
+    rows = {}
+    for name in names:
+        if only is not None and name not in only:
+            rows[name] = stored[name]
+        elif name in STUDIES:
+            rows[name] = sand_study(STUDIES[name])
+        else:  # S2: the baseline with the optimum ply angle of the combined ply study
+            s2 = [f"section.layup.ply_angle_deg={rows['ply_both']['ply_deg']!r}"]
+            study = "design.study=ply_twist" if name == "ply_twist_S2" else "design.study=all"
+            rows[name] = sand_study([study] + s2)
     for r in rows.values():
         r["xv15_baseline_objective"] = weighted_objective(r["weights"], metrics)
         r["improvement_vs_baseline_percent"] = improvement_percent(
@@ -173,19 +236,35 @@ def sand_studies(metrics: dict, quick: bool = False) -> dict:
 
 
 def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
-    """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study)."""
+    """baseline.json, ply_sweep.json/.png, sand_studies.json (quick: ply-only study);
+    argv ``--paper-model``: with PAPER_MODEL_OVERRIDES (give ``--out results/paper_model``);
+    ``--only a,b``: only the SAND studies a, b again (the rest, the baseline and the sweep
+    from the stored JSON of ``out``)."""
+    paper_model, argv = split_paper_model(argv)
+    only = argv[argv.index("--only") + 1].split(",") if "--only" in argv else None
+    MODEL_OVERRIDES[:] = PAPER_MODEL_OVERRIDES if paper_model else []
     out = Path(out)
-    b = baseline()
-    (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
-    sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
-    (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
-    plot_ply_sweep(sweep, out / "ply_sweep.png")
+    model = model_record(paper_model)
+    stored = None
+    if only is not None:
+        b = json.loads((out / "baseline.json").read_text())
+        stored = json.loads((out / "sand_studies.json").read_text())
+    else:
+        b = {**baseline(), "model": model}
+        if not paper_model:
+            b["torsion_frequency"] = baseline_torsion_frequency()
+        (out / "baseline.json").write_text(json.dumps(b, indent=1) + "\n")
+        sweep = ply_sweep(np.arange(-40.0, 20.01, 5.0))
+        (out / "ply_sweep.json").write_text(json.dumps(sweep, indent=2))
+        plot_ply_sweep(sweep, out / "ply_sweep.png")
     metrics = {name: c["metric"] for name, c in b["conditions"].items()}
-    rows = sand_studies(metrics, quick)
+    rows = sand_studies(metrics, quick, only, stored)
+    for r in rows.values():
+        r["model"] = model
     (out / "sand_studies.json").write_text(json.dumps(rows, indent=2))
     for name, r in rows.items():
         print(name, r["status"], f"{r['objective']:.5f}", f"ply {r['ply_deg']:.2f}",
-              f"{r['seconds']:.1f}s", r.get("active"))
+              f"{r['seconds']:.1f}s", r.get("active"), r.get("stability"))
 
 
 # --- render ----------------------------------------------------------------------------------
@@ -294,6 +373,19 @@ def _why_higher(b: dict, paper: dict) -> list[str]:
         f"{b['thin_wall_ratio_max']:g}\n  thin-wall ratio).", ""]
 
 
+def _model_note(b: dict) -> list[str]:
+    """Which model the page shows (the ``model`` block of baseline.json)."""
+    if (b.get("model") or {}).get("name") != "new_default":
+        return ["Model: the paper's (thin airfoil, one c_d0, no tip loss; the JSON of "
+                "before issue 13).", ""]
+    return ["Model: the new default of problems/xv15.yaml (section-data airfoils with stall "
+            "and drag rise, Prandtl tip loss, the rebuilt box). The ideal-bound argument of "
+            "\"Why F_M and eta are higher\" below uses the constant c_d0 of the paper's "
+            "model; the same page with the paper's model is rendered from "
+            "results/paper_model/ (`paper_comparison.md` has both), the test comparison is "
+            "`hover_sweep.md`.", ""]
+
+
 def render(data: dict) -> str:
     """baseline.md from baseline.json, ply_sweep.json, sand_studies.json, paper_values.json."""
     b, sweep = data["baseline.json"], data["ply_sweep.json"]
@@ -305,6 +397,7 @@ def render(data: dict) -> str:
     t2 = paper["table_2"]
     lines = [
         "# XV-15 baseline: rotornlp beside the paper", "",
+        *_model_note(b),
         "Regenerate: `python results/make_results.py` (writes `baseline.json`, this page from "
         "it with\n`--render`; the plots of a single run come from\n"
         "`python -m rotornlp.solve problems/xv15.yaml --analysis --out out/baseline`).", "",
