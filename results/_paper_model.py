@@ -28,12 +28,12 @@ PAPER_MODEL_OVERRIDES = [
     "constraints.stability.structural_damping.damping_ratio=0",
 ]
 
-# The new default's guard that the XV-15 baseline box itself violates: its first-torsion
-# frequency estimate in hover is below the 3/rev of constraints.torsion_frequency_min_per_rev
-# (the ply-only SAND studies are infeasible with it: the box, which sets the torsional
-# stiffness, is fixed there). Studies with the box fixed (ply angle, ply + twist, the layup
-# families, rotor speed) keep the guard in cruise only; the 73-variable study keeps it in both.
-FIXED_BOX_OVERRIDES = ["constraints.torsion_frequency_min_per_rev={cruise: 3.0}"]
+# Overrides of the studies with the box fixed (ply angle, ply + twist, the layup families,
+# rotor speed). None now: problems/xv15.yaml's torsion guard is 2.5/rev, which the baseline box
+# meets (2.69/rev hover). The stored fixed-box studies were made when the guard was 3.0/rev and
+# kept it in cruise only ("constraints.torsion_frequency_min_per_rev={cruise: 3.0}", in their
+# JSON's overrides); the hover estimate of the baseline box was below 3/rev.
+FIXED_BOX_OVERRIDES: list[str] = []
 
 
 def split_paper_model(argv) -> tuple[bool, list[str]]:

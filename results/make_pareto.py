@@ -143,8 +143,9 @@ def plot(results: dict, baseline: dict, path: Path = HERE / "pareto.png") -> Non
 
 
 def render(data: dict) -> str:
-    """pareto.md from pareto.json and sand_studies.json (nothing solved)."""
-    stored, table = data["pareto.json"], data["sand_studies.json"]
+    """pareto.md from pareto.json and paper_model/sand_studies.json (nothing solved; both on
+    the paper's model)."""
+    stored, table = data["pareto.json"], data["paper_model/sand_studies.json"]
     baseline = stored["baseline"]
     lines = ["# Pareto front: hover figure of merit against cruise axial efficiency", "",
              "Regenerate: `python results/make_pareto.py` (`pareto.json`, `pareto.csv`, "
@@ -209,7 +210,7 @@ def reading(study: str, ok: list, table: dict, step: float) -> list[str]:
             if ref and row:
                 out.append(f"- K1 = {k1:g}: ply {row['ply_angle_deg']:+.4f} deg and objective "
                            f"{row['objective']:.8f} here; {ref['ply_deg']:+.4f} deg and "
-                           f"{ref['objective']:.8f} in `sand_studies.json` (built separately "
+                           f"{ref['objective']:.8f} in `paper_model/sand_studies.json` (built separately "
                            "by `make_results.py`).")
     if study != "ply":
         jagged = [r for r in ok if r["max_neighbour_twist_step_deg"] > 2 * step]
@@ -265,7 +266,7 @@ def discussion(stored: dict) -> list[str]:
             "another.", ""]
 
 
-INPUTS = ("pareto.json", "sand_studies.json")
+INPUTS = ("pareto.json", "paper_model/sand_studies.json")  # the paper's model, as pareto
 OUTPUT = "pareto.md"
 
 

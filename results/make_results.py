@@ -170,10 +170,9 @@ def stability_record(sand, res) -> dict:
 
 
 def sand_study(overrides) -> dict:
-    """One SAND optimum from the baseline analysis, with its stability post-check. With the
-    new default, a study with the box fixed (not ``design.study=all``) keeps the torsion
-    frequency guard in cruise only (results/_paper_model.py FIXED_BOX_OVERRIDES: the
-    baseline box violates it in hover); the overrides are in the row."""
+    """One SAND optimum from the baseline analysis, with its stability post-check. A study
+    with the box fixed (not ``design.study=all``) gets results/_paper_model.py
+    FIXED_BOX_OVERRIDES (none now); the overrides are in the row."""
     if not MODEL_OVERRIDES and "design.study=all" not in overrides:
         overrides = [*FIXED_BOX_OVERRIDES, *overrides]
     problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, *overrides])
