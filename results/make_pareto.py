@@ -210,8 +210,8 @@ def reading(study: str, ok: list, table: dict, step: float) -> list[str]:
             if ref and row:
                 out.append(f"- K1 = {k1:g}: ply {row['ply_angle_deg']:+.4f} deg and objective "
                            f"{row['objective']:.8f} here; {ref['ply_deg']:+.4f} deg and "
-                           f"{ref['objective']:.8f} in `paper_model/sand_studies.json` (built separately "
-                           "by `make_results.py`).")
+                           f"{ref['objective']:.8f} in `paper_model/sand_studies.json` "
+                           "(built separately by `make_results.py`).")
     if study != "ply":
         jagged = [r for r in ok if r["max_neighbour_twist_step_deg"] > 2 * step]
         at_bound = [r for r in ok if r["twist_elements_at_bounds"]]

@@ -183,7 +183,8 @@ def markdown(data: dict) -> str:
             lines += [f"Best design reached (not reported as an optimum): objective "
                       f"{best['objective']:.6f}, largest real part "
                       f"{best['max_real_part']:+.5f} 1/s, ply "
-                      f"{format_angles(best['design']['ply_angle_deg'])} deg; its tracked modes:", "",
+                      f"{format_angles(best['design']['ply_angle_deg'])} deg; "
+                      "its tracked modes:", "",
                       "| condition | mode | freq (/rev) | distance (/rev) |",
                       "|---|---|---|---|"]
             for m in end:
@@ -193,8 +194,9 @@ def markdown(data: dict) -> str:
         rep = run["reported"]
         k = rep["kkt_scaled"]
         lines += [f"Unconstrained objective {run['unconstrained']['objective']:.6f} (ply "
-                  f"{format_angles(run['unconstrained']['design']['ply_angle_deg'])} deg); reported objective "
-                  f"{rep['objective']:.6f} (ply {format_angles(rep['design']['ply_angle_deg'])} deg), stable "
+                  f"{format_angles(run['unconstrained']['design']['ply_angle_deg'])} deg); "
+                  f"reported objective {rep['objective']:.6f} (ply "
+                  f"{format_angles(rep['design']['ply_angle_deg'])} deg), stable "
                   f"{run['stable']}, max Re hover {run['max_real_part']['hover']:+.5f} / cruise "
                   f"{run['max_real_part']['cruise']:+.5f} 1/s, whirl flutter "
                   f"{run['whirl_flutter_kt']:.1f} kt; KKT (scaled) stationarity "
