@@ -285,12 +285,25 @@ def all_73(d: dict) -> list[str]:
     if s:
         r = s["all_73"]
         st = r.get("stability") or {}
+        r2 = s.get("all_73_S2") or {}
+        st2 = r2.get("stability") or {}
+        s2_text = ""
+        if r2 and st.get("stable") and not st2.get("stable"):
+            s2_text = (f" From S2 a nearly equal objective (difference "
+                       f"{r2['objective'] - r['objective']:+.1e}, another local optimum) is "
+                       f"reached at a slightly different design (ply {r2['ply_deg']:.2f} against "
+                       f"{r['ply_deg']:.2f} deg) that is NOT stable (hover max Re "
+                       f"{st2['hover']['max_real_part']:+.3f} 1/s): the optimum is flat in "
+                       "directions that move the least damped hover mode, and only a run with "
+                       "the stability rows (constraints.stability.enforce, the main job's "
+                       "setting) makes the S2 answer a stable one; that run is not in this page.")
         lines += [
-            "With the new default the 73-variable optimum "
+            "With the new default the 73-variable optimum from S1 "
             + ("is stable as found, so imposing stability (the paper's setting) leaves it "
                "unchanged: the stability rows would be inactive" if st.get("stable") else
                "is NOT stable; the stability-imposed run is not in this page")
-            + f". Its gain {_pct(r['improvement_vs_baseline_percent'])} stands beside the "
+            + "." + s2_text
+            + f" Its gain {_pct(r['improvement_vs_baseline_percent'])} stands beside the "
             f"paper's +{p['improvement_percent']}%. Active at that optimum: "
             f"{', '.join(r['active']) or 'none'}. With the paper's model the same study "
             f"collapsed to a torsionally hinged blade ({_blade_text(a_pm)}) that only the "
