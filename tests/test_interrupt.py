@@ -130,9 +130,10 @@ def test_sigint_in_stability_post_check(tmp_path):
 
 def test_report_of_a_real_optimum_matches_its_result(earlier):
     """report.md of a real optimum (the ply study): the design table, the spanwise Tsai-Wu
-    and the warnings are those of result.json; the Tsai-Wu index of element 0 computed for
-    the table equals the NLP's constrained row (same point, two evaluations: the NLP's g
-    vector and SandProblem.tsai_wu_spanwise; agreement to rounding, 1e-9 relative)."""
+    and the warnings are those of result.json; the largest Tsai-Wu index of the spanwise
+    table equals the NLP's constrained block (every element by default; same point, two
+    evaluations: the NLP's g vector and SandProblem.tsai_wu_spanwise; agreement to rounding,
+    1e-9 relative)."""
     data = json.loads((earlier / "result.json").read_text())
     report = (earlier / "report.md").read_text()
     design = data["design"]
@@ -141,8 +142,8 @@ def test_report_of_a_real_optimum_matches_its_result(earlier):
                 f"{1e3 * design['box_width_m'][i]:.2f} |") in report
     for name in ("hover", "cruise"):
         spanwise = data["conditions"][name]["tsai_wu_max"]
-        row = data["constraints"][f"tsai_wu_{name}_element0"]["value"]
-        assert spanwise[0] == pytest.approx(row, rel=1e-9)
+        row = data["constraints"][f"tsai_wu_{name}"]["value"]
+        assert max(spanwise) == pytest.approx(row, rel=1e-9)
         assert len(spanwise) == len(design["twist_deg"])
     for text in data["warnings"]:
         assert f"- {text}" in report

@@ -17,6 +17,7 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from paper_model import PAPER_PROBLEM
 
 from rotornlp.analysis import solve_analysis
 from rotornlp.blade import baseline_design
@@ -32,7 +33,10 @@ from rotornlp.stability.whirl_elastic import flutter_speed as elastic_flutter_sp
 
 @pytest.fixture(scope="module")
 def xv15():
-    problem = load_problem("problems/xv15.yaml")
+    # the problem these limits were established on (tests/paper_model.py): the rigid-blade
+    # model's thin airfoil, no tip loss, no blade structural damping -- so that the stiff-blade
+    # limit compares like with like
+    problem = load_problem("problems/xv15.yaml", PAPER_PROBLEM)
     model = RotorModel(problem)
     design = baseline_design(problem)
     analysis = solve_analysis(problem, design, model)
