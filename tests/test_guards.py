@@ -181,7 +181,7 @@ def collapsed():
 
 def test_collapsed_design_violates_the_guards(collapsed):
     """The issue's design at its optimizer equilibrium: the torsion-frequency estimate is
-    ~1/rev (< 3), the elastic twist is -146 deg (Rodrigues component beyond 2 tan(7.5 deg))
+    ~1/rev (< 2.5), the elastic twist is -146 deg (Rodrigues component beyond 2 tan(7.5 deg))
     and the collective 153 deg (> 65): each guard row is violated."""
     problem, data = collapsed
     full = SandProblem(problem)
@@ -195,7 +195,9 @@ def test_collapsed_design_violates_the_guards(collapsed):
         w[lo:hi] = np.asarray(data["states"][name]) / full.z_scales[name]
     report = full.constraint_report(w, np.zeros(full.lbg.size))
     for c in ("hover", "cruise"):
-        assert report[f"torsion_frequency_{c}"]["margin_scaled"] < -7.0  # (f/rev)^2 < 2
+        # the estimate (f/rev)^2 below 2 (~1/rev), far under the file's limit
+        assert report[f"torsion_frequency_{c}"]["value"] < 2.0
+        assert report[f"torsion_frequency_{c}"]["margin_scaled"] < 0.0
         assert report[f"elastic_twist_{c}"]["margin_scaled"] < -1.0
         assert report[f"collective_075_{c}"]["margin_scaled"] < -0.9  # > 65 + 50 deg
     # the residuals hold there: it is the design's equilibrium, not a bad state

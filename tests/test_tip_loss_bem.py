@@ -28,7 +28,9 @@ PROBLEM = "problems/xv15.yaml"
 def stiff_peters_he(name: str, tip_loss: str, problem_path: str = PROBLEM) -> dict:
     """rotornlp's steady state of condition ``name`` for the stiff, unconed baseline blade:
     outputs, the condition model, the pitch law theta(r) and the disk inflow at its points."""
-    problem = load_problem(problem_path, [f"inflow.tip_loss={tip_loss}", "rotor.precone_deg=0"])
+    # the BEM reference has the thin-airfoil section (lift slope, c_d0 of the problem file)
+    problem = load_problem(problem_path, ["airfoil.model=thin_airfoil",
+                                          f"inflow.tip_loss={tip_loss}", "rotor.precone_deg=0"])
     model = RotorModel(problem)
     design = baseline_design(problem)
     props = model.blade.properties(design)
