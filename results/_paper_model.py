@@ -26,6 +26,7 @@ PAPER_MODEL_OVERRIDES = [
     "constraints.torsion_frequency_min_per_rev=null",
     "constraints.collective_075_range_deg=null",
     "constraints.stability.structural_damping.damping_ratio=0",
+    "constraints.stability.enforce=false",
 ]
 
 # Overrides of the studies with the box fixed (ply angle, ply + twist, the layup families,

@@ -28,6 +28,7 @@ from rotornlp.analysis import solve_analysis
 from rotornlp.model import GAUSS_POINTS
 from rotornlp.nlp import SandProblem
 from rotornlp.problem import load_problem
+from rotornlp.stability.constraint import enforced, rows_needed
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _paper_model import (  # noqa: E402
@@ -149,15 +150,18 @@ def plot_ply_sweep(sweep: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def stability_record(sand, res) -> dict:
-    """The stability post-check of an optimum (rotornlp.stability.constraint.post_check, not
-    enforced): stable, the largest real part of each condition (with the problem's structural
-    damping and without it), the rigid-blade whirl-flutter speed and its requirement."""
+def stability_record(sand, res, enforce: bool = False):
+    """The stability post-check of an optimum (rotornlp.stability.constraint.post_check):
+    stable, the largest real part of each condition (with the problem's structural damping
+    and without it), the rigid-blade whirl-flutter speed and its requirement. With
+    ``enforce`` (constraints.stability.enforce of the problem file, as the command line
+    does) an unstable optimum is re-solved with the sequential stability constraint.
+    Returns (the optimum to report, the record, the constraint's status or None)."""
     from rotornlp.stability.constraint import post_check
 
-    _, info = post_check(sand, res, enforce=False)
+    res, info = post_check(sand, res, enforce=enforce)
     check = info["stability"]
-    out = {"stable": info["stable"], "seconds": info["seconds"]}
+    out = {"stable": info["stable"], "seconds": info["seconds"], "imposed": bool(enforce)}
     for name in sand.condition_names:
         out[name] = {"max_real_part": check[name]["max_real_part"]}
         bare = check[name].get("without_structural_damping") or {}
@@ -166,7 +170,14 @@ def stability_record(sand, res) -> dict:
     whirl = check.get("whirl_flutter") or {}
     out["whirl_flutter_kt"] = whirl.get("flutter_speed_kt")
     out["whirl_requirement_kt"] = whirl.get("requirement_kt")
-    return out
+    block = info.get("stability_constraint")
+    if block is not None:
+        out["constraint"] = {"status": block["status"], "reason": block["reason"],
+                             "nlp_solves": block["nlp_solves"],
+                             "unconstrained_objective": block["unconstrained"]["objective"],
+                             "unconstrained_max_real_part":
+                                 block["unconstrained"]["max_real_part"]}
+    return res, out, (block or {}).get("status")
 
 
 def sand_study(overrides) -> dict:
@@ -176,12 +187,20 @@ def sand_study(overrides) -> dict:
     if not MODEL_OVERRIDES and "design.study=all" not in overrides:
         overrides = [*FIXED_BOX_OVERRIDES, *overrides]
     problem = load_problem(PROBLEM, overrides=[*MODEL_OVERRIDES, *overrides])
+    enforce = enforced(problem)  # the problem file's constraints.stability.enforce
     t0 = time.perf_counter()
-    sand = SandProblem(problem)
+    sand = SandProblem(problem, linear_design_rows=rows_needed(problem) if enforce else 0)
     w0, base = sand.start_from_analysis()
     res = sand.solve(w0)
+    stability, status = None, res.status
+    if res.success:
+        res, stability, constraint_status = stability_record(sand, res, enforce)
+        if constraint_status == "not_converged":
+            status = "not_converged"  # never 'optimal' (issue 14)
+        elif not stability["stable"]:
+            status = "unstable"
     elapsed = time.perf_counter() - t0
-    row = {"overrides": overrides, "status": res.status, "objective": res.objective,
+    row = {"overrides": overrides, "status": status, "objective": res.objective,
            "weights": {n: float(w) for n, w in problem.objective.weights.items()},
            "baseline_objective": base.objective, "iterations": res.iterations,
            "seconds": elapsed, "kkt": res.kkt["scaled"],
@@ -195,7 +214,7 @@ def sand_study(overrides) -> dict:
             row[name]["metric"] = o["metric"]
         row["twist_deg"] = np.degrees(res.design.twist).tolist()
         row["active"] = [n for n, c in res.constraints.items() if c["active"]]
-        row["stability"] = stability_record(sand, res)
+        row["stability"] = stability
     return row
 
 
