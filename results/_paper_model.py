@@ -2,7 +2,7 @@
 
 ``--paper-model`` on a results script adds ``PAPER_MODEL_OVERRIDES`` to every problem it
 loads and writes into ``results/paper_model/``: the thin airfoil, no tip loss, the box built
-with the NACA 4-digit envelope and its fixed-mass calibration (tests/paper_model.py, the
+with the NACA 4-digit envelope and its fixed-mass calibration (rotornlp.paper_model, the
 problem file before issue 13), the Tsai-Wu criterion at the root only (the paper checks the
 root), no design guards and no structural damping (the paper has neither). The JSON in
 results/paper_model/ are the stored runs of the paper's model; results/<name>.json the new
@@ -11,23 +11,15 @@ default.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+
+from rotornlp.paper_model import PROBLEM_OVERRIDES
 
 HERE = Path(__file__).resolve().parent
 PAPER_MODEL_DIR = HERE / "paper_model"
-sys.path.insert(0, str(HERE.parent / "tests"))
-from paper_model import MAIN_OVERRIDES  # noqa: E402
-
-PAPER_MODEL_OVERRIDES = [
-    *MAIN_OVERRIDES,
-    "constraints.tsai_wu_elements=root",
-    "constraints.elastic_twist_max_deg=null",
-    "constraints.torsion_frequency_min_per_rev=null",
-    "constraints.collective_075_range_deg=null",
-    "constraints.stability.structural_damping.damping_ratio=0",
-    "constraints.stability.enforce=false",
-]
+# the paper's model and constraints as posed (rotornlp.paper_model; --paper-model of
+# python -m rotornlp.solve)
+PAPER_MODEL_OVERRIDES = list(PROBLEM_OVERRIDES)
 
 # Overrides of the studies with the box fixed (ply angle, ply + twist, the layup families,
 # rotor speed). None now: problems/xv15.yaml's torsion guard is 2.5/rev, which the baseline box

@@ -174,7 +174,7 @@ EQUILIBRIUM_TOLERANCE = 1e-6
 
 def equilibrium_check(problem, design: BladeDesign, objective: float,
                       model: RotorModel | None = None,
-                      tolerance: float = EQUILIBRIUM_TOLERANCE) -> dict:
+                      tolerance: float = EQUILIBRIUM_TOLERANCE, analysis=None) -> dict:
     """One equilibrium: re-analyse ``design`` from the rigid-blade momentum guess (no stored
     states) and compare its objective with ``objective`` (that of the optimum's states).
 
@@ -182,8 +182,12 @@ def equilibrium_check(problem, design: BladeDesign, objective: float,
     a second hover equilibrium 2.3e-4 below the optimum's); the optimizer's one is then not
     the one the rotor reaches from rest. Returns {objective_rigid_start, objective,
     difference, tolerance, converged, unique}; ``unique`` is False also when Newton from the
-    rigid start does not converge. Per condition the collective (deg) of the re-analysis."""
-    analysis = solve_analysis(problem, design, model)
+    rigid start does not converge. Per condition the collective (deg) of the re-analysis.
+    ``analysis``: that re-analysis when the caller has it (a converged Newton solve from
+    the rigid-blade guess of every condition, e.g. on the SAND NLP's own rows: api.py),
+    else :func:`solve_analysis` here."""
+    if analysis is None or not analysis.converged:
+        analysis = solve_analysis(problem, design, model)
     out = {"objective": float(objective), "tolerance": float(tolerance),
            "converged": bool(analysis.converged), "objective_rigid_start": None,
            "difference": None, "unique": False,

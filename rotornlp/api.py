@@ -1143,13 +1143,21 @@ class RotorProblem:
         return {"stable": bool(result["stable"]), "stability": result,
                 "stability_constraint": None, "seconds": time.perf_counter() - t0}
 
-    def _equilibrium(self, data: dict, opt, model) -> None:
+    def _equilibrium(self, data: dict, opt, model, sand=None) -> None:
         """data["equilibrium"]: the optimum design re-analysed from the rigid-blade start
         (rotornlp.analysis.equilibrium_check); a second equilibrium makes the status
         "multiple_equilibria" (not a success: the rotor need not reach the optimum's)."""
         from rotornlp.analysis import equilibrium_check
 
-        check = equilibrium_check(self._problem, opt.design, opt.objective, model)
+        # Newton from the rigid-blade guess on the NLP's own rows and Jacobian (no graph is
+        # built; plain Newton as solve_condition, whose design homotopy is the fallback)
+        props = model.blade.properties(opt.design)
+        rigid = {n: model.conditions[n].initial_guess(props.structure)
+                 for n in model.conditions}
+        newton = getattr(sand, "newton_analysis", None)
+        analysis = newton(opt.design, rigid) if newton is not None else None
+        check = equilibrium_check(self._problem, opt.design, opt.objective, model,
+                                  analysis=analysis)
         data["equilibrium"] = check
         if not check["unique"] and data.get("status") == "optimal":
             data["status"] = "multiple_equilibria"
@@ -1217,7 +1225,7 @@ class RotorProblem:
             data["blade"] = blade_summary(model, props)
             data["improvement_percent"] = 100.0 * (opt.objective / base["objective"] - 1.0)
             if stability and not free:  # the thorough check (the command line's default)
-                self._equilibrium(data, opt, model)
+                self._equilibrium(data, opt, model, sand)
         else:
             data["conditions"] = {}
 

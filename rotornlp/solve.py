@@ -55,6 +55,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--set conditions.hover.ct_sigma=0.10",
     )
     parser.add_argument(
+        "--paper-model",
+        action="store_true",
+        help="the paper's model and constraints as posed (thin airfoil, no tip loss, the "
+        "4-digit box, Tsai-Wu at the root, no guards, no damping, stability a post-check): "
+        "rotornlp.paper_model's overrides before any --set",
+    )
+    parser.add_argument(
         "--check",
         action="store_true",
         help="validate the problem and print the baseline blade; solve nothing",
@@ -164,7 +171,12 @@ def _main(args) -> int:
         out = check_output_dir(args.out if args.out is not None else "out")
     from rotornlp.api import load
 
-    rotor = load(args.problem, args.overrides)  # the public API's RotorProblem
+    overrides = list(args.overrides)
+    if args.paper_model:
+        from rotornlp.paper_model import PROBLEM_OVERRIDES
+
+        overrides = [*PROBLEM_OVERRIDES, *overrides]
+    rotor = load(args.problem, overrides)  # the public API's RotorProblem
     if args.check:
         print(rotor.check_report())
         return EXIT_OK

@@ -16,7 +16,6 @@ import casadi as ca
 import numpy as np
 import pytest
 
-import rotornlp
 from rotornlp.aero.airfoil import section_loads
 from rotornlp.aero.sections import (
     LOCK_OFFSET,
@@ -265,15 +264,18 @@ def test_bad_airfoil_input_names_the_path():
 
 
 # ---- the rotor --------------------------------------------------------------------------------
-def test_thin_airfoil_setting_reproduces_the_stored_baseline():
+def test_paper_model_setting_reproduces_the_stored_baseline(tmp_path):
     # reference: results/pareto.json (baseline F_M and eta of the stored studies, written on
     # main before the section-data model existed), not a re-run of this code. The paper's
     # model is the thin airfoil AND no tip loss, on the baseline box of that time (4-digit
-    # envelope, its calibration): tests/paper_model.py
-    from paper_model import MAIN_OVERRIDES
+    # envelope, its calibration): rotornlp.paper_model, one switch of the command line
+    from rotornlp.solve import main
 
     stored = json.loads((ROOT / "results" / "pareto.json").read_text())["baseline"]
-    result = rotornlp.load(str(PROBLEM), MAIN_OVERRIDES).analyze()
-    metrics = result.metrics
-    assert metrics["hover"] == pytest.approx(stored["figure_of_merit"], abs=1e-8)
-    assert metrics["cruise"] == pytest.approx(stored["eta"], abs=1e-8)
+    out = tmp_path / "paper"
+    assert main([str(PROBLEM), "--paper-model", "--analysis", "--quiet", "--out",
+                 str(out)]) == 0
+    conditions = json.loads((out / "result.json").read_text())["conditions"]
+    assert conditions["hover"]["figure_of_merit"] == pytest.approx(stored["figure_of_merit"],
+                                                                   abs=1e-8)
+    assert conditions["cruise"]["eta"] == pytest.approx(stored["eta"], abs=1e-8)

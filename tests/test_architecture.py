@@ -42,7 +42,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("stages", ("rotornlp.section.*", "rotornlp.beam.*", "rotornlp.aero.*")),
     # the problem file: validated against the stages' vocabularies (materials, layup
     # families, the airfoil box, the atmosphere), so above them; nothing of the model
-    ("problem", ("rotornlp.problem",)),
+    ("problem", ("rotornlp.problem", "rotornlp.paper_model")),
     # design variables -> section -> beam data of one blade (BladeStructure)
     ("blade", ("rotornlp.blade",)),
     # one flight condition: beam + loads + inflow + trim on a BladeStructure

@@ -16,8 +16,6 @@ the rotating frame (the paper's multiblade form; fixed-frame frequencies are |im
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from rotornlp.stability.fan import fan_diagram
@@ -139,8 +137,14 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
     cm = model.conditions[name]
     mass = float(blade_props.blade_mass)
     structure = blade_props.structure
-    coll = collective_system(cm, z, structure, mass)
-    cyc = cyclic_system(cm, z, structure, mass)
+    bare_too = undamped and float(structure.damping) > 0
+    if bare_too:  # damped and undamped pencils from one graph each (mu a symbol)
+        (coll, coll_bare), (cyc, cyc_bare) = (
+            build(cm, z, structure, mass, dampings=(float(structure.damping), 0.0))
+            for build in (collective_system, cyclic_system))
+    else:
+        coll = collective_system(cm, z, structure, mass)
+        cyc = cyclic_system(cm, z, structure, mass)
     coll_full = modes(coll, max_per_rev, include_shapes=systems is not None)
     cyc_full = modes(cyc, max_per_rev, include_shapes=systems is not None)
     if systems is not None:
@@ -161,12 +165,9 @@ def isolated_rotor_modes(model, name, z, blade_props, max_per_rev=8.0, systems=N
                "cyclic": {k: cyc.info[k] for k in (
                "modes_above_limit", "max_real_part_above_limit",
                "max_relative_real_part_above_limit", "numerically_neutral")}}}
-    if undamped and float(structure.damping) > 0:
-        bare = dataclasses.replace(structure, damping=0.0)
-        pairs = []
-        for label, build in (("collective", collective_system), ("cyclic", cyclic_system)):
-            system = build(cm, z, bare, mass)
-            pairs.append((label, system, modes(system, max_per_rev)))
+    if bare_too:
+        pairs = [(label, system, modes(system, max_per_rev))
+                 for label, system in (("collective", coll_bare), ("cyclic", cyc_bare))]
         bare_summary = _spectrum_summary(pairs)
         listed = [_compact(m, label) for label, _, ms in pairs for m in ms]
         out["without_structural_damping"] = {

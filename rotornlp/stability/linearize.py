@@ -39,6 +39,7 @@ mass bookkeeping but is not part of the beam; in the cyclic model it would add i
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -81,17 +82,25 @@ def _numeric(value) -> np.ndarray:
     return np.array(ca.DM(value))
 
 
-def collective_matrices(cm: ConditionModel, z, structure: BladeStructure):
+def collective_matrices(cm: ConditionModel, z, structure: BladeStructure, dampings=None):
     """(A, B) of the collective system, unscaled, trim row and collective column removed.
-    ``z`` and ``structure`` may be numeric or CasADi symbols (then SX matrices return)."""
+    ``z`` and ``structure`` may be numeric or CasADi symbols (then SX matrices return).
+
+    dampings: a sequence of structural damping coefficients mu (s) with a numeric ``z``:
+    then a list of (A, B), one per value, from ONE residual graph and one pair of Jacobians in
+    which mu is a symbol (the damped and undamped pencils of the post-check cost one build)."""
     n = cm.layout.n_states
     zs = ca.SX.sym("z", n)
     zd = ca.SX.sym("zdot", n)
-    r = cm.dynamic_residual(zs, zd, structure)
+    mu = None if dampings is None else ca.SX.sym("mu")
+    r = cm.dynamic_residual(zs, zd, structure if mu is None else
+                            dataclasses.replace(structure, damping=mu))
     keep = [i for i in range(n) if i != cm.layout.collective]
     exprs = [ca.jacobian(r[keep], zd[keep]), ca.jacobian(r[keep], zs[keep])]
-    return evaluate_at(exprs, [zs, zd], [z, ca.DM.zeros(n)])
-
+    if mu is None:
+        return evaluate_at(exprs, [zs, zd], [z, ca.DM.zeros(n)])
+    pencil = ca.Function("collective_pencil", [zs, zd, mu], exprs)
+    return [tuple(pencil(ca.DM(z), ca.DM.zeros(n), float(value))) for value in dampings]
 
 
 def collective_bilinear(cm: ConditionModel, z, structure: BladeStructure, lam, v, w):
@@ -143,18 +152,28 @@ def evaluate_at(exprs, symbols, values):
 
 
 def collective_system(cm: ConditionModel, z, structure: BladeStructure,
-                      blade_mass: float) -> LinearSystem:
-    """Collective perturbation system of a converged condition state ``z`` (numeric)."""
-    a_mat, b_mat = (_numeric(m) for m in collective_matrices(cm, ca.DM(z), structure))
+                      blade_mass: float, dampings=None):
+    """Collective perturbation system of a converged condition state ``z`` (numeric).
+    dampings: a sequence of damping coefficients mu (s): a list of systems, one per value,
+    from one graph (:func:`collective_matrices`)."""
+    if dampings is None:
+        pencils, structures = [collective_matrices(cm, ca.DM(z), structure)], [structure]
+    else:
+        pencils = collective_matrices(cm, ca.DM(z), structure, dampings)
+        structures = [dataclasses.replace(structure, damping=float(v)) for v in dampings]
     z_scale, r_scale = cm.scales(blade_mass)
     keep = np.array([i for i in range(cm.layout.n_states) if i != cm.layout.collective])
     zs, rs = z_scale[keep], r_scale[keep]
-    a_mat = a_mat * zs[None, :] / rs[:, None]
-    b_mat = b_mat * zs[None, :] / rs[:, None]
-    props = cm.beam_properties(structure, float(z[cm.layout.collective]))
-    blocks = [("beam", cm.layout.beam, (cm.beam, props)), ("inflow", cm.layout.inflow, None)]
-    return LinearSystem(a_mat, b_mat, zs, blocks, cm.operating.omega, cm.geometry.radius,
-                        name="collective", rows=rs)
+    systems = []
+    for (a_mat, b_mat), struct in zip(pencils, structures, strict=True):
+        a_mat = _numeric(a_mat) * zs[None, :] / rs[:, None]
+        b_mat = _numeric(b_mat) * zs[None, :] / rs[:, None]
+        props = cm.beam_properties(struct, float(z[cm.layout.collective]))
+        blocks = [("beam", cm.layout.beam, (cm.beam, props)),
+                  ("inflow", cm.layout.inflow, None)]
+        systems.append(LinearSystem(a_mat, b_mat, zs, blocks, cm.operating.omega,
+                                    cm.geometry.radius, name="collective", rows=rs))
+    return systems[0] if dampings is None else systems
 
 
 # ---------------------------------------------------------------------------------------------

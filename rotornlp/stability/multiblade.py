@@ -30,6 +30,8 @@ shifted by +-i Omega (tested).
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 
@@ -46,13 +48,16 @@ from rotornlp.stability.linearize import (
 )
 
 
-def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1):
+def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, damping=None):
     """The pinned (gimbal) blade about the mapped steady state as functions of the perturbation
     (dx, dx_dot, extra inflow at the quadrature points): beam rows and the cos m = 1
     generalized force. Returns (r_beam, tau_c, (dx, dxd, lam), phi, pieces); the perturbation
-    symbols are SX, z and structure numeric or symbolic."""
+    symbols are SX, z and structure numeric or symbolic. damping: a symbol (or value) for the
+    structural damping coefficient of the perturbation equations instead of the structure's
+    (the steady state does not depend on it)."""
     cm_g = gimbal_condition(cm)
     struct_g = gimbal_structure(structure)
+    struct_dyn = struct_g if damping is None else dataclasses.replace(struct_g, damping=damping)
     z_g, hub_moment = gimbal_state(cm, cm_g, z, structure)
     pinned = cm_g.beam_with_root("pinned_flap")
     n_b = cm_g.layout.n_beam
@@ -65,7 +70,7 @@ def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1):
     z_pert = z_g + ca.vertcat(dx, pad)
     z_rate = ca.vertcat(dxd, pad)
     moment = ca.vertcat(0, hub_moment[1], 0)
-    r = cm_g.dynamic_residual(z_pert, z_rate, struct_g, root="pinned_flap",
+    r = cm_g.dynamic_residual(z_pert, z_rate, struct_dyn, root="pinned_flap",
                               root_point_moment=moment, extra_inflow=lam)
     r_beam = r[:n_b]
     _, _, samples = cm_g.aerodynamic_loads(z_pert, struct_g, z_rate, beam=pinned,
@@ -81,15 +86,20 @@ def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1):
     return r_beam, tau_c, (dx, dxd, lam), phi, (cm_g, struct_g, z_g, pinned)
 
 
-def _blade_jacobians(cm: ConditionModel, z, structure: BladeStructure, inflow1):
+def _blade_jacobians(cm: ConditionModel, z, structure: BladeStructure, inflow1, dampings=None):
     """Jacobians of :func:`_blade_residuals` with respect to the beam state, its rate and the
-    extra inflow, at zero perturbation."""
-    r_beam, tau_c, (dx, dxd, lam), phi, pieces = _blade_residuals(cm, z, structure, inflow1)
+    extra inflow, at zero perturbation. dampings: a sequence of damping coefficients mu (s)
+    (numeric z): a list of Jacobian sets, one per value, from one graph with mu a symbol."""
+    mu = None if dampings is None else ca.SX.sym("mu")
+    r_beam, tau_c, (dx, dxd, lam), phi, pieces = _blade_residuals(cm, z, structure, inflow1,
+                                                                  damping=mu)
     exprs = [ca.jacobian(r_beam, dxd), ca.jacobian(r_beam, dx), ca.jacobian(r_beam, lam),
              ca.jacobian(tau_c, dxd), ca.jacobian(tau_c, dx), ca.jacobian(tau_c, lam)]
     zero = [ca.DM.zeros(dx.numel()), ca.DM.zeros(dxd.numel()), ca.DM.zeros(lam.numel())]
-    values = evaluate_at(exprs, [dx, dxd, lam], zero)
-    return values, phi, pieces
+    if mu is None:
+        return evaluate_at(exprs, [dx, dxd, lam], zero), phi, pieces
+    jacobians = ca.Function("cyclic_blade_jacobians", [dx, dxd, lam, mu], exprs)
+    return [list(jacobians(*zero, float(value))) for value in dampings], phi, pieces
 
 
 def _inflow_blocks(cm: ConditionModel, z, inflow1):
@@ -107,16 +117,30 @@ def _inflow_blocks(cm: ConditionModel, z, inflow1):
 
 
 def cyclic_matrices(cm: ConditionModel, z, structure: BladeStructure, frame: str = "rotating",
-                    radial_states_m1: int | None = None):
+                    radial_states_m1: int | None = None, dampings=None):
     """(A, B, info) of the cyclic system, unscaled, state [dx_c, dx_s, a^1, b^1] (module
-    docstring). Numeric z/structure -> DM; symbolic -> SX. info: the gimbal model pieces."""
+    docstring). Numeric z/structure -> DM; symbolic -> SX. info: the gimbal model pieces.
+    dampings: a sequence of damping coefficients mu (s) with a numeric z: a list of
+    (A, B, info), one per value, from one graph (:func:`_blade_jacobians`)."""
     if frame not in ("rotating", "fixed"):
         raise ValueError("frame must be 'rotating' or 'fixed'")
     inflow1 = cyclic_inflow(cm, radial_states_m1)
-    (a_bb, b_bb, b_bl, t_d, t_x, t_l), phi, pieces = _blade_jacobians(cm, z, structure, inflow1)
+    blocks, phi, pieces = _blade_jacobians(cm, z, structure, inflow1, dampings)
+    inflow_blocks = _inflow_blocks(cm, z, inflow1)
+    if dampings is None:
+        return _assemble_cyclic(cm, blocks, phi, pieces, inflow_blocks, inflow1, frame)
+    return [_assemble_cyclic(cm, b, phi, pieces, inflow_blocks, inflow1, frame)
+            for b in blocks]
+
+
+def _assemble_cyclic(cm: ConditionModel, blade_blocks, phi, pieces, inflow_blocks, inflow1,
+                     frame: str):
+    """(A, B, info) of the cyclic system from the blade Jacobians and the m = 1 inflow blocks
+    (:func:`cyclic_matrices`)."""
+    a_bb, b_bb, b_bl, t_d, t_x, t_l = blade_blocks
     omega = cm.operating.omega
     phi = ca.DM(phi)
-    k1, d_cc, d_cs, d_sc, d_ss = _inflow_blocks(cm, z, inflow1)
+    k1, d_cc, d_cs, d_sc, d_ss = inflow_blocks
     n_b, n1 = a_bb.shape[0], k1.shape[0]
     zb = ca.DM.zeros(n_b, n_b)
     zbi = ca.DM.zeros(n_b, n1)
@@ -148,29 +172,43 @@ def cyclic_matrices(cm: ConditionModel, z, structure: BladeStructure, frame: str
 
 
 def cyclic_system(cm: ConditionModel, z, structure: BladeStructure, blade_mass: float,
-                  frame: str = "rotating", radial_states_m1: int | None = None) -> LinearSystem:
-    """Cyclic perturbation system (scaled) of a converged condition state ``z`` (numeric)."""
-    a_mat, b_mat, info = cyclic_matrices(cm, ca.DM(z), structure, frame, radial_states_m1)
-    a_mat, b_mat = np.array(a_mat), np.array(b_mat)
-    cm_g, struct_g, z_g, pinned = info["pieces"]
-    n_b, n1 = info["n_beam"], info["n_inflow"]
-    z_scale, _ = cm_g.scales(blade_mass)
-    x_scale = z_scale[:n_b].copy()
-    x_scale[4] = 1.0  # the gimbal flap rotation (rad) replaces the root flap moment
-    _, r_scale = cm_g.scales(blade_mass)
-    r_beam = r_scale[:n_b]
-    scale = np.concatenate([x_scale, x_scale, np.full(2 * n1, 0.05)])
-    rows = np.concatenate([r_beam, r_beam, np.full(2 * n1, 1e-3)])
-    a_mat = a_mat * scale[None, :] / rows[:, None]
-    b_mat = b_mat * scale[None, :] / rows[:, None]
-    props = cm_g.beam_properties(struct_g, float(z[cm.layout.collective]))
-    blocks = [("beam", slice(0, n_b), (pinned, props)),
-              ("beam", slice(n_b, 2 * n_b), (pinned, props)),
-              ("inflow", slice(2 * n_b, 2 * n_b + 2 * n1), None)]
-    return LinearSystem(a_mat, b_mat, scale, blocks, cm.operating.omega, cm.geometry.radius,
-                        name="cyclic", frame=frame, rows=rows,
-                        info={"hub_moment_a2_Nm": float(np.array(ca.DM(
-                            gimbal_state(cm, cm_g, ca.DM(z), structure)[1]))[1, 0])})
+                  frame: str = "rotating", radial_states_m1: int | None = None,
+                  dampings=None):
+    """Cyclic perturbation system (scaled) of a converged condition state ``z`` (numeric).
+    dampings: a sequence of damping coefficients mu (s): a list of systems, one per value,
+    from one graph (:func:`cyclic_matrices`)."""
+    if dampings is None:
+        pencils = [cyclic_matrices(cm, ca.DM(z), structure, frame, radial_states_m1)]
+        structures = [structure]
+    else:
+        pencils = cyclic_matrices(cm, ca.DM(z), structure, frame, radial_states_m1, dampings)
+        structures = [dataclasses.replace(structure, damping=float(v)) for v in dampings]
+    hub_moment = None
+    systems = []
+    for (a_mat, b_mat, info), struct in zip(pencils, structures, strict=True):
+        a_mat, b_mat = np.array(a_mat), np.array(b_mat)
+        cm_g, _, z_g, pinned = info["pieces"]
+        struct_g = gimbal_structure(struct)
+        n_b, n1 = info["n_beam"], info["n_inflow"]
+        z_scale, r_scale = cm_g.scales(blade_mass)
+        x_scale = z_scale[:n_b].copy()
+        x_scale[4] = 1.0  # the gimbal flap rotation (rad) replaces the root flap moment
+        r_beam = r_scale[:n_b]
+        scale = np.concatenate([x_scale, x_scale, np.full(2 * n1, 0.05)])
+        rows = np.concatenate([r_beam, r_beam, np.full(2 * n1, 1e-3)])
+        a_mat = a_mat * scale[None, :] / rows[:, None]
+        b_mat = b_mat * scale[None, :] / rows[:, None]
+        props = cm_g.beam_properties(struct_g, float(z[cm.layout.collective]))
+        blocks = [("beam", slice(0, n_b), (pinned, props)),
+                  ("beam", slice(n_b, 2 * n_b), (pinned, props)),
+                  ("inflow", slice(2 * n_b, 2 * n_b + 2 * n1), None)]
+        if hub_moment is None:
+            hub_moment = float(np.array(ca.DM(
+                gimbal_state(cm, cm_g, ca.DM(z), structure)[1]))[1, 0])
+        systems.append(LinearSystem(a_mat, b_mat, scale, blocks, cm.operating.omega,
+                                    cm.geometry.radius, name="cyclic", frame=frame, rows=rows,
+                                    info={"hub_moment_a2_Nm": hub_moment}))
+    return systems[0] if dampings is None else systems
 
 
 def _complex_scale(lam, vector):
