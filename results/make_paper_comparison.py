@@ -193,25 +193,33 @@ def table_2(d: dict) -> list[str]:
 
 
 def guard_note(d: dict) -> list[str]:
-    """Why the fixed-box studies of the new default keep the torsion guard in cruise only."""
+    """The torsion guard against the fixed box: whether the fixed-box studies of the new
+    default ran with every guard of the problem file (their rows' overrides say)."""
     b, g = _new(d, "baseline.json"), d["sand_studies_all_guards.json"]
+    s = _new(d, "sand_studies.json")
     if not b or "torsion_frequency" not in b:
         return []
     t = b["torsion_frequency"]
     fixed = [k for k in g if not k.startswith("all_73")]
     runs = ", ".join(f"{k} {g[k]['status']} (primal infeasibility "
                      f"{g[k]['kkt']['primal_infeasibility']:.2g})" for k in fixed)
-    return [
-        "**The new default's torsion guard and the fixed box.** The baseline box's first "
-        f"torsion frequency estimate is {t['per_rev']['hover']:.2f}/rev in hover and "
-        f"{t['per_rev']['cruise']:.2f}/rev in cruise, against the guard's "
-        f"{t['minimum_per_rev']['hover']:g}/rev (`constraints.torsion_frequency_min_per_rev`"
-        "; the problem file's comment still quotes the earlier box). With the box fixed (ply "
-        "angle, ply + twist) the ply angle cannot lift it there, and with every guard the "
-        f"studies end {runs} (`sand_studies_all_guards.json`). The new-default rows of the "
-        "fixed-box studies (here, S1/S2, the layup families, rotor speed) therefore keep "
-        "the torsion guard in cruise only (`FIXED_BOX_OVERRIDES` of results/_paper_model.py);"
-        " the 73-variable study, which sizes the box, keeps it in both conditions.", ""]
+    relaxed = sorted({o for r in (s or {}).values() for o in r.get("overrides", [])
+                      if o.startswith("constraints.torsion_frequency")})
+    estimate = (f"The baseline box's first torsion frequency estimate is "
+                f"{t['per_rev']['hover']:.2f}/rev in hover and {t['per_rev']['cruise']:.2f}/rev "
+                f"in cruise, against the guard's {t['minimum_per_rev']['hover']:g}/rev (hover) "
+                f"and {t['minimum_per_rev']['cruise']:g}/rev (cruise) "
+                "(`constraints.torsion_frequency_min_per_rev`).")
+    if relaxed:
+        return ["**The new default's torsion guard and the fixed box.** " + estimate +
+                " The fixed-box rows here ran with `" + "`, `".join(relaxed) + "` (their "
+                f"overrides); with every guard they end {runs} "
+                "(`sand_studies_all_guards.json`).", ""]
+    return ["**The new default's torsion guard and the fixed box.** " + estimate +
+            " Every study of this page ran with every guard of the problem file (no override "
+            "in its rows). With the earlier guard of 3/rev in both conditions the fixed-box "
+            f"studies were infeasible: {runs} (`sand_studies_all_guards.json`, kept as that "
+            "record).", ""]
 
 
 def _twist_cell(r) -> str:
@@ -238,7 +246,21 @@ def ply_twist(d: dict) -> list[str]:
         new = _twist_cell(s[study]) if s else NOT_RUN
         stab = _stability_cell(s[study].get("stability")) if s else "—"
         lines.append(f"| {label} | {paper} | {new} | {stab} | {_twist_cell(pm[study])} |")
-    return lines + ["", "Twist: built-in twist at the first and last element midpoints."
+    imposed = []
+    for study in ("ply_twist_S1", "ply_twist_S2"):
+        c = ((s or {}).get(study, {}).get("stability") or {}).get("constraint")
+        if c:
+            imposed.append(
+                f"{study}: without the stability rows the optimum (objective "
+                f"{c['unconstrained_objective']:.6f}) is NOT stable (largest real part "
+                f"{c['unconstrained_max_real_part']:+.3f} 1/s); imposed (the sequential "
+                f"constraint, {c['nlp_solves']} re-solves, {c['status']}) the reported "
+                f"optimum is {s[study]['objective']:.6f}")
+    stability_text = ("Stability imposed as `constraints.stability.enforce` of the problem "
+                      "file says (the main job's setting): " + "; ".join(imposed) + ". "
+                      if imposed else "")
+    return lines + ["", stability_text + "Twist: built-in twist at the first and last "
+                    "element midpoints."
                     f" The paper's baseline twist is {p['baseline_twist_deg']} deg over r/R "
                     f"{p['twist_span_r_over_R'][0]:g}-{p['twist_span_r_over_R'][1]:g}.", ""]
 
@@ -288,7 +310,18 @@ def all_73(d: dict) -> list[str]:
         r2 = s.get("all_73_S2") or {}
         st2 = r2.get("stability") or {}
         s2_text = ""
-        if r2 and st.get("stable") and not st2.get("stable"):
+        c2 = st2.get("constraint")
+        if r2 and c2:
+            s2_text = (f" From S2 the SAND optimum without the stability rows (objective "
+                       f"{c2['unconstrained_objective']:.6f}) is NOT stable (largest real part "
+                       f"{c2['unconstrained_max_real_part']:+.3f} 1/s); with stability imposed "
+                       "as the paper imposes it (the sequential linearized constraint, "
+                       f"{c2['nlp_solves']} re-solves, {c2['status']}: {c2['reason']}) it ends "
+                       f"at objective {r2['objective']:.6f}, "
+                       f"{'stable' if st2.get('stable') else 'UNSTABLE'}, "
+                       f"{r2['objective'] - r['objective']:+.1e} from the S1 optimum (ply "
+                       f"{r2['ply_deg']:.2f} against {r['ply_deg']:.2f} deg).")
+        elif r2 and st.get("stable") and not st2.get("stable"):
             s2_text = (f" From S2 a nearly equal objective (difference "
                        f"{r2['objective'] - r['objective']:+.1e}, another local optimum) is "
                        f"reached at a slightly different design (ply {r2['ply_deg']:.2f} against "
