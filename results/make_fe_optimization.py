@@ -145,7 +145,10 @@ def render(data: dict) -> str:
         "implicit-function theorem; pretwist: `section.pretwist_in_section: true`, the "
         "pretwist rate k1 of each element from the gradient of the built-in twist (so it "
         f"moves with the twist design variables). Status of every row: {', '.join(statuses)};"
-        f" scaled KKT stationarity <= {stationarity:.0e}.", "",
+        f" scaled KKT stationarity <= {stationarity:.0e}. These optima compare the section "
+        "models under one NLP each, without the stability rows (as the paper's Tables 5-7); "
+        "the thin-wall ply + twist optimum with stability imposed is in "
+        "`paper_comparison.md` (S1/S2).", "",
         "| study | section model | ply (deg) | F_M | eta | objective | paper |",
         "|---|---|---|---|---|---|---|"]
     for label, model, key, ref in table:
