@@ -406,6 +406,57 @@ def bench_scaling() -> dict:
     return {**out["summary"], "_details": out}
 
 
+@benchmark("stability_pencils")
+def bench_stability_pencils() -> dict:
+    """Stability post-check of the XV-15 baseline (hover and cruise): the damped and undamped
+    pencils from one graph with the damping a symbol vs one graph per damping value.
+
+    Both give the same matrices (compared: largest difference of the eigenvalues listed)."""
+    import dataclasses
+    from pathlib import Path
+
+    import numpy as np
+
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design
+    from rotornlp.model import RotorModel
+    from rotornlp.problem import load_problem
+    from rotornlp.stability import collective_system, cyclic_system, modes
+
+    problem = load_problem(Path(__file__).resolve().parents[1] / "problems" / "xv15.yaml")
+    model = RotorModel(problem)
+    design = baseline_design(problem)
+    analysis = solve_analysis(problem, design, model)
+    props = model.blade.properties(design)
+    structure, mass = props.structure, float(props.blade_mass)
+    values = (float(structure.damping), 0.0)
+
+    def one_graph():
+        return [s for name in model.conditions for build in (collective_system, cyclic_system)
+                for s in build(model.conditions[name], analysis.conditions[name].z,
+                               structure, mass, dampings=values)]
+
+    def graph_per_value():
+        return [build(model.conditions[name], analysis.conditions[name].z,
+                      dataclasses.replace(structure, damping=v), mass)
+                for name in model.conditions for build in (collective_system, cyclic_system)
+                for v in values]
+
+    t0 = time.perf_counter()
+    first = one_graph()
+    t1 = time.perf_counter()
+    second = graph_per_value()
+    t2 = time.perf_counter()
+    difference = max(
+        float(np.max(np.abs(np.array([m["real"] + 1j * m["imag"] for m in modes(a)])
+                            - np.array([m["real"] + 1j * m["imag"] for m in modes(b)]))))
+        for a, b in zip(first, second, strict=True))
+    return {"one graph, damping a symbol (s)": t1 - t0,
+            "one graph per damping value (s)": t2 - t1,
+            "speed-up": (t2 - t1) / (t1 - t0),
+            "largest eigenvalue difference (1/s)": difference}
+
+
 @benchmark("whirl_elastic")
 def bench_whirl_elastic() -> dict:
     """Whirl flutter of the XV-15 baseline: one flutter-speed evaluation, rigid-blade vs

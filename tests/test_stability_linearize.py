@@ -15,6 +15,8 @@ References (independent of the code under test):
 
 from __future__ import annotations
 
+import dataclasses
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -273,3 +275,22 @@ def test_fan_diagram_speed_change_reproduces_wright_lambda_2(uniform_blade):
     flap = (4 * freqs[32] - freqs[16]) / 3 / np.sqrt(ei / (MASS * span**4))
     assert flap[0] == pytest.approx(4.1373, rel=1e-4)
     assert flap[1] == pytest.approx(22.6149, rel=2e-4)
+
+
+def test_damped_and_undamped_pencils_from_one_graph_equal_separate_builds(uniform_blade):
+    """The post-check's one-graph path (the damping coefficient mu a symbol, evaluated at
+    each value: collective_system / cyclic_system with ``dampings``) against one graph per
+    value (a second construction): the same A and B to round-off (1e-12 of the largest
+    entry), and mu does enter A (the damped and undamped A differ by more than that), so the
+    comparison cannot pass on a graph that ignores the symbol."""
+    cm, structure, z, _, span = uniform_blade[16]
+    values = (2.0e-3, 0.0)
+    for build in (collective_system, cyclic_system):
+        together = build(cm, z, structure, MASS * span, dampings=values)
+        apart = [build(cm, z, dataclasses.replace(structure, damping=v), MASS * span)
+                 for v in values]
+        for one, other in zip(together, apart, strict=True):
+            for a, b in ((one.A, other.A), (one.B, other.B)):
+                assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))
+        change = np.max(np.abs(together[0].A - together[1].A))
+        assert change > 1e-6 * np.max(np.abs(together[1].A))
