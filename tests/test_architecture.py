@@ -51,12 +51,18 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # design guards (issue 14): limits on the beam states and section data of a condition
     ("guards", ("rotornlp.guards",)),
     ("analysis", ("rotornlp.analysis",)),
+    # the SAND NLP's constraint rows (a mixin of rotornlp.nlp.SandProblem)
+    ("nlp constraints", ("rotornlp.nlp_constraints",)),
     # the SAND NLP and the aeroelastic stability (linearization, constraint)
     ("nlp, stability", ("rotornlp.nlp", "rotornlp.stability.*")),
     ("nested", ("rotornlp.nested",)),
     # plain-data outputs the API writes: result.json/report.md/plots, the --check text
     ("report design", ("rotornlp.report_design",)),
     ("report, check", ("rotornlp.report", "rotornlp.check")),
+    # a solve's result (result.json fields, plots, tables) and the optimization jobs that
+    # RotorProblem mixes in
+    ("result", ("rotornlp.result",)),
+    ("optimization", ("rotornlp.optimization",)),
     ("api", ("rotornlp.api",)),
     # the work behind a command line: analysis/optimization jobs with their files, grids
     # of them on Dask, the beam's stand-alone cases
