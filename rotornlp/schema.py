@@ -117,6 +117,8 @@ class Field:
     length: int | None = None
     min_length: int = 1
     item: Field | None = None
+    note: str = ""  # why the bounds, appended to a range error
+
 
     @property
     def limits(self) -> dict:
@@ -125,6 +127,8 @@ class Field:
                if getattr(self, k) is not None}
         if self.unit:
             out["unit"] = self.unit
+        if self.note:
+            out["note"] = self.note
         return out
 
 
@@ -195,6 +199,13 @@ def optional(kind, doc, unit="", **rest) -> Field:
     return Field(kind, doc, unit, required=False, **rest)
 
 
+#: the mapping form of design bounds, {lower: ..., upper: ...} (a number or one per entry)
+BOUND_PAIR = Section("per-entry bounds", {
+    "lower": per_element("lower bound (one number or one per entry)"),
+    "upper": per_element("upper bound (one number or one per entry)"),
+})
+
+
 def _table(value_key: str, doc: str, unit: str, **bounds) -> Section:
     return Section(doc, {
         "r_R": numbers("abscissa r/R, strictly increasing", min_length=2, ge=0.0, le=1.0),
@@ -259,6 +270,10 @@ def _ipopt_field(key: str) -> Field:
     return optional("text", f"Ipopt option {key} (checked by Ipopt)")
 
 
+_ATMOSPHERE = (f"outside the standard atmosphere model [{MINIMUM_ALTITUDE:.0f}, "
+               f"{MAXIMUM_ALTITUDE:.0f}] m")
+
+
 def _condition() -> Section:
     return Section("one flight condition (axial flow); one spelling each of rotor speed, "
                    "airspeed and altitude", {
@@ -269,9 +284,10 @@ def _condition() -> Section:
         "airspeed_kt": optional("number", "axial airspeed (or airspeed_m_s)", "kt", ge=0.0),
         "airspeed_m_s": optional("number", "axial airspeed (or airspeed_kt)", "m/s", ge=0.0),
         "altitude_ft": optional("number", "altitude in the ICAO atmosphere (or altitude_m)",
-                                "ft", ge=MINIMUM_ALTITUDE / FOOT, le=MAXIMUM_ALTITUDE / FOOT),
+                                "ft", ge=MINIMUM_ALTITUDE / FOOT, le=MAXIMUM_ALTITUDE / FOOT,
+                                note=_ATMOSPHERE),
         "altitude_m": optional("number", "altitude in the ICAO atmosphere (or altitude_ft)",
-                               "m", ge=MINIMUM_ALTITUDE, le=MAXIMUM_ALTITUDE),
+                               "m", ge=MINIMUM_ALTITUDE, le=MAXIMUM_ALTITUDE, note=_ATMOSPHERE),
         "trim": choice(TRIM_MODES, "what closes the trim: C_T/sigma, a thrust, or a fixed "
                        "collective", default="ct_sigma"),
         "collective_deg": optional("number", "collective pitch at 0.75R (fixed with trim: "
@@ -366,9 +382,10 @@ def _whirl_flutter() -> Section:
     return Section("the wing/pylon of the whirl-flutter check (absent: not checked)", {
         "requirement_kt": number("required whirl-flutter-free airspeed", "kt", gt=0.0),
         "altitude_m": optional("number", "altitude of the check (or altitude_ft; default 0)",
-                               "m", ge=MINIMUM_ALTITUDE, le=MAXIMUM_ALTITUDE),
+                               "m", ge=MINIMUM_ALTITUDE, le=MAXIMUM_ALTITUDE, note=_ATMOSPHERE),
         "altitude_ft": optional("number", "altitude of the check (or altitude_m)", "ft",
-                                ge=MINIMUM_ALTITUDE / FOOT, le=MAXIMUM_ALTITUDE / FOOT),
+                                ge=MINIMUM_ALTITUDE / FOOT, le=MAXIMUM_ALTITUDE / FOOT,
+                                note=_ATMOSPHERE),
         "elastic_blades": boolean("also the elastic-blade post-check", default=False),
         "airspeed_sweep_kt": Section("the airspeed sweep of the check", {
             "min": number("first airspeed", "kt", gt=0.0),
@@ -629,11 +646,8 @@ def _value_schema(spec: Field) -> dict:
         value = _value_schema(spec.item)
         return {"anyOf": [value, {"type": "object", "additionalProperties": value}]}
     if kind == "bounds":
-        either = {"anyOf": [{"type": "number"}, {"type": "array", "items": {"type": "number"}}]}
         return {"anyOf": [{"type": "array", "items": {"type": "number"}, "minItems": 2,
-                           "maxItems": 2},
-                          {"type": "object", "properties": {"lower": either, "upper": either},
-                           "required": ["lower", "upper"], "additionalProperties": False}]}
+                           "maxItems": 2}, json_schema_of(BOUND_PAIR)]}
     if kind == "angles":
         angle = _bounded("number", spec)
         return {"anyOf": [angle, {"type": "array", "minItems": 1, "items": {

@@ -41,7 +41,14 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # the physical stages, each knowing nothing of the others but the foundation
     ("stages", ("rotornlp.section.*", "rotornlp.beam.*", "rotornlp.aero.*")),
     # the problem file: validated against the stages' vocabularies (materials, layup
-    # families, the airfoil box, the atmosphere), so above them; nothing of the model
+    # families, the airfoil box, the atmosphere), so above them; nothing of the model.
+    # The declared schema, the typed result, the raw document and its readers, the
+    # operating blocks and the blade/section blocks, then the facade (load_problem)
+    ("problem schema", ("rotornlp.schema",)),
+    ("problem types", ("rotornlp.problem_types",)),
+    ("problem document", ("rotornlp.problem_document",)),
+    ("problem operating", ("rotornlp.problem_operating",)),
+    ("problem validate", ("rotornlp.problem_validate",)),
     ("problem", ("rotornlp.problem",)),
     # design variables -> section -> beam data of one blade (BladeStructure)
     ("blade", ("rotornlp.blade",)),
