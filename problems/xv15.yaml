@@ -1,7 +1,7 @@
 # XV-15 reference problem for rotornlp: aeroelastic tailoring of a composite tilt-rotor blade
 # (Soykasap & Hodges, "Performance Enhancement of a Composite Tilt-Rotor Using Aeroelastic
 # Tailoring"; in shared/paper/). Data come from shared/data/xv15.md, which names each source.
-#
+# yaml-language-server: $schema=../docs/problem.schema.json
 # Reading this file:
 #   DATA        a published value (source named on the block); never tuned to match an output.
 #   ASSUMPTION  a choice of this project where the paper gives nothing; the reason is given.

@@ -44,7 +44,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # families, the airfoil box, the atmosphere), so above them; nothing of the model.
     # The declared schema, the typed result, the raw document and its readers, the
     # operating blocks and the blade/section blocks, then the facade (load_problem)
-    ("problem schema", ("rotornlp.schema",)),
+    ("problem schema", ("rotornlp.schema.*",)),
     ("problem types", ("rotornlp.problem_types",)),
     ("problem document", ("rotornlp.problem_document",)),
     ("problem operating", ("rotornlp.problem_operating",)),

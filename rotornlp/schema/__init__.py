@@ -9,10 +9,10 @@ From this one declaration (``PROBLEM``) come
   ``rotornlp.problem_validate`` and ``rotornlp.problem_operating``;
 * the allowed keys (unknown keys, ``--set`` paths);
 * the reference page of the problem file (``python -m rotornlp.schema --markdown``, committed
-  as docs/problem_file.md);
-* a JSON Schema (draft-07, ``python -m rotornlp.schema --json-schema``, committed as
-  docs/problem.schema.json) for the YAML language servers of editors: completion, hover docs
-  and inline errors for what one key can tell (types, ranges, choices, unknown keys).
+  as docs/problem_file.md) and a JSON Schema (draft-07, ``python -m rotornlp.schema
+  --json-schema``, committed as docs/problem.schema.json) for the YAML language servers of
+  editors: completion, hover docs and inline errors for what one key can tell (types,
+  ranges, choices, unknown keys); both written by rotornlp.schema.export.
 
 Units: a key names its unit by its suffix (``*_deg``, ``*_m``, ``*_kt``, ...); ``unit`` below is
 the unit of the value as written in the YAML (converted to SI at load time).
@@ -20,10 +20,7 @@ the unit of the value as written in the YAML (converted to SI at load time).
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
-import sys
 from dataclasses import dataclass
 from typing import Any
 
@@ -85,10 +82,10 @@ KINDS = {
     "integer": "integer",
     "boolean": "true/false",
     "text": "text",
-    "choice": "one of the choices",
+    "choice": "choice",
     "numbers": "list of numbers",
     "per_element": "number or list (one per element)",
-    "per_condition": "value for every condition, or {condition: value}",
+    "per_condition": "for every condition, or {condition: value}",
     "bounds": "[lower, upper] or {lower, upper}",
     "angles": "number, list, or list of lists",
     "names": "list of condition names",
@@ -373,7 +370,7 @@ def _whirl_flutter() -> Section:
         "hub_translation": numbers("hub translation [X, Y, Z] (X along the shaft toward "
                                    "flight, Z up)", "m", required=False, length=3),
         "shaft_rotation": numbers("shaft rotation [X, Y, Z]", "rad", required=False, length=3),
-        "shaft_rotation_per_semispan": numbers("shaft rotation times the semispan", "m",
+        "shaft_rotation_per_semispan": numbers("shaft rotation times the semispan", "rad m",
                                                required=False, length=3),
         "generalized_mass": optional("number", "generalized mass of the support alone "
                                      "(default the rigid nacelle at the wing tip)",
@@ -601,211 +598,7 @@ def allowed_keys(spec) -> list[str]:
     return list(spec.fields) if isinstance(spec, Section) else []
 
 
-# ---------------------------------------------------------------------------------------------
-# JSON Schema
-# ---------------------------------------------------------------------------------------------
-_BOUND_KEYWORDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum",
-                   "le": "maximum"}
 
+__all__ = ["PROBLEM", "BOUND_PAIR", "SECTION_KEYS", "Field", "Section", "MapOf", "ListOf",
+           "child", "allowed_keys", "KINDS"]
 
-def _bounded(kind: str, spec: Field) -> dict:
-    out: dict = {"type": kind}
-    for key, keyword in _BOUND_KEYWORDS.items():
-        value = getattr(spec, key)
-        if value is not None:
-            out[keyword] = value
-    return out
-
-
-def _number_list(spec: Field) -> dict:
-    out = {"type": "array", "items": _bounded("number", spec)}
-    if spec.length is not None:
-        out["minItems"] = out["maxItems"] = spec.length
-    elif spec.min_length > 1:
-        out["minItems"] = spec.min_length
-    return out
-
-
-def _value_schema(spec: Field) -> dict:
-    """JSON Schema of one Field's value (what the key alone can tell)."""
-    kind = spec.kind
-    if kind in ("number", "integer"):
-        return _bounded(kind, spec)
-    if kind == "boolean":
-        return {"type": "boolean"}
-    if kind == "text":
-        return {"type": "string"}
-    if kind == "choice":
-        return {"enum": list(spec.choices)}
-    if kind == "numbers":
-        return _number_list(spec)
-    if kind == "per_element":
-        number_ = _bounded("number", spec)
-        return {"anyOf": [number_, {"type": "array", "items": number_, "minItems": 1}]}
-    if kind == "per_condition":
-        value = _value_schema(spec.item)
-        return {"anyOf": [value, {"type": "object", "additionalProperties": value}]}
-    if kind == "bounds":
-        return {"anyOf": [{"type": "array", "items": {"type": "number"}, "minItems": 2,
-                           "maxItems": 2}, json_schema_of(BOUND_PAIR)]}
-    if kind == "angles":
-        angle = _bounded("number", spec)
-        return {"anyOf": [angle, {"type": "array", "minItems": 1, "items": {
-            "anyOf": [angle, {"type": "array", "items": angle, "minItems": 1}]}}]}
-    if kind == "names":
-        return {"anyOf": [{"type": "string"}, {"type": "array", "items": {"type": "string"}}]}
-    if kind == "elements":
-        return {"anyOf": [{"enum": ["root", "all"]},
-                          {"type": "array", "minItems": 1,
-                           "items": {"type": "integer", "minimum": 0}}]}
-    if kind == "mode_names":
-        return {"type": "array", "minItems": 1,
-                "items": {"type": "string", "pattern": MODE_NAME_PATTERN}}
-    raise ValueError(f"unknown field kind {kind!r}")
-
-
-def _describe(spec) -> str:
-    text_ = spec.doc
-    if isinstance(spec, Field):
-        if spec.unit:
-            text_ += f" [{spec.unit}]"
-        if spec.default is not None:
-            text_ += f" (default {_show(spec.default)})"
-    return text_
-
-
-def json_schema_of(spec) -> dict:
-    """JSON Schema (draft-07) of a declaration."""
-    if isinstance(spec, Field):
-        out = _value_schema(spec)
-    elif isinstance(spec, Section):
-        out = {"type": "object",
-               "properties": {k: json_schema_of(v) for k, v in spec.fields.items()},
-               "additionalProperties": False}
-        required = [k for k, v in spec.fields.items() if v.required]
-        if required:
-            out["required"] = required
-        if spec.shorthand:
-            out = {"anyOf": [{"type": "boolean"}, out]}
-    elif isinstance(spec, MapOf):
-        out = {"type": "object", "additionalProperties": json_schema_of(spec.item)}
-        if spec.required:
-            out["minProperties"] = 1
-    else:
-        out = {"type": "array", "items": json_schema_of(spec.item)}
-        if spec.required:
-            out["minItems"] = 1
-    return {"description": _describe(spec), **out}
-
-
-def json_schema() -> dict:
-    """The JSON Schema of a problem file (docs/problem.schema.json)."""
-    return {"$schema": "http://json-schema.org/draft-07/schema#",
-            "$id": "https://github.com/rotornlp/rotornlp/docs/problem.schema.json",
-            "title": "rotornlp problem file",
-            **json_schema_of(PROBLEM)}
-
-
-def json_schema_text() -> str:
-    return json.dumps(json_schema(), indent=1) + "\n"
-
-
-# ---------------------------------------------------------------------------------------------
-# reference page
-# ---------------------------------------------------------------------------------------------
-def _show(value) -> str:
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, (tuple, list)):
-        return "[" + ", ".join(_show(v) for v in value) + "]"
-    if isinstance(value, float):
-        return f"{value:g}"
-    if value == "":
-        return "''"
-    return str(value)
-
-
-def _range(spec: Field) -> str:
-    if spec.kind == "choice":
-        return ", ".join(f"`{c}`" for c in spec.choices)
-    parts = []
-    for key, sign in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-        value = getattr(spec, key)
-        if value is not None:
-            parts.append(f"{sign} {_show(float(value))}")
-    if spec.length is not None:
-        parts.append(f"{spec.length} values")
-    elif spec.kind == "numbers" and spec.min_length > 1:
-        parts.append(f">= {spec.min_length} values")
-    return ", ".join(parts)
-
-
-def _rows(spec, path: str, out: list) -> None:
-    if isinstance(spec, Field):
-        item = spec.item or spec
-        kind = KINDS[spec.kind] + (f" of {KINDS[item.kind]}" if spec.item else "")
-        need = "required" if spec.required else (
-            f"`{_show(spec.default)}`" if spec.default is not None else "")
-        out.append(f"| `{path}` | {kind} | {item.unit or spec.unit} | {_range(item)} | "
-                   f"{need} | {spec.doc} |")
-        return
-    if isinstance(spec, Section):
-        if path:
-            what = "mapping" + (" or true/false" if spec.shorthand else "")
-            out.append(f"| `{path}` | {what} | | | {'required' if spec.required else ''} | "
-                       f"{spec.doc} |")
-        for key, sub in spec.fields.items():
-            _rows(sub, f"{path}.{key}" if path else key, out)
-        return
-    kind = "mapping of names" if isinstance(spec, MapOf) else "list"
-    need = "required" if spec.required else ""
-    out.append(f"| `{path}` | {kind} | | | {need} | {spec.doc} |")
-    _rows(spec.item, f"{path}.<name>" if isinstance(spec, MapOf) else f"{path}[i]", out)
-
-
-def markdown() -> str:
-    """The reference page of the problem file (docs/problem_file.md)."""
-    lines = [
-        "# The problem file: reference",
-        "",
-        "<!-- generated by `python -m rotornlp.schema --markdown > docs/problem_file.md`; "
-        "do not edit -->",
-        "",
-        "Every key of a rotornlp problem file (YAML), from the one declaration in "
-        "`rotornlp/schema.py`. `problems/xv15.yaml` is the annotated example. Units are those "
-        "of the YAML value (converted to SI at load time); ranges are checked on every "
-        "number; a required key has no default; `null` is the same as absent. Rules between "
-        "keys (list lengths equal to `blade.elements`, condition names, the box inside the "
-        "airfoil, one spelling of rotor speed/airspeed/altitude, ...) are checked by "
-        "`rotornlp.problem` and are named in the descriptions. The same declaration gives the "
-        "JSON Schema `docs/problem.schema.json` for editors (see the README).",
-        "",
-    ]
-    for key, spec in PROBLEM.fields.items():
-        lines += [f"## `{key}`", "", spec.doc[:1].upper() + spec.doc[1:] + ".", "",
-                  "| key | type | unit | range | default | description |",
-                  "|---|---|---|---|---|---|"]
-        rows: list[str] = []
-        _rows(spec, key, rows)
-        lines += rows + [""]
-    return "\n".join(lines)
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rotornlp.schema",
-                                     description="The problem-file schema: reference page or "
-                                                 "JSON Schema on stdout.")
-    what = parser.add_mutually_exclusive_group(required=True)
-    what.add_argument("--markdown", action="store_true", help="the reference page (markdown)")
-    what.add_argument("--json-schema", action="store_true", help="the JSON Schema (draft-07)")
-    args = parser.parse_args(argv)
-    sys.stdout.write(markdown() if args.markdown else json_schema_text())
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
-
-
-__all__ = ["PROBLEM", "Field", "Section", "MapOf", "ListOf", "child", "allowed_keys",
-           "json_schema", "markdown"]
