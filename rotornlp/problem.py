@@ -1,10 +1,17 @@
-"""The problem file: schema, safe loading, validation, units, and the typed ``Problem``.
+"""The problem file: safe loading, overrides, validation into the typed ``Problem`` (SI).
 
-A problem is a YAML document (see ``problems/xv15.yaml`` for the annotated reference). It is
-read with ``yaml.safe_load`` only, may be edited through dotted paths (``get``, ``set_path``,
-``apply_overrides``: the ``--set path=value`` of the command line), and is validated into a
-frozen ``Problem`` whose numbers are all SI and whose per-element arrays are evaluated at the
-element midpoints.
+A problem is a YAML document (see ``problems/xv15.yaml`` for the annotated reference and
+docs/problem_file.md for every key). It is read with ``yaml.safe_load`` only, may be edited
+through dotted paths (``get``, ``set_path``, ``apply_overrides``: the ``--set path=value`` of
+the command line), and is validated into a frozen ``Problem`` whose numbers are all SI and
+whose per-element arrays are evaluated at the element midpoints.
+
+The parts: rotornlp.schema declares every key once (type, unit, bounds, default, doc; the
+JSON Schema and the reference page come from it); rotornlp.problem_document holds the raw
+document (reading, dotted paths, allowed keys) and the readers that take each key's type and
+bounds from that declaration; rotornlp.problem_validate and rotornlp.problem_operating hold
+the rules between keys; rotornlp.problem_types the dataclasses. This module is the facade:
+``load_problem`` and the public names of all of them.
 
 Units. Inside the package everything is SI (m, kg, s, N, rad). In the YAML a key says its unit
 by its suffix and is converted at load time:

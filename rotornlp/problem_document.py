@@ -257,7 +257,7 @@ class Node:
             raise TypeError(f"{join(self.path, key)} is declared {spec!r}, read as {kinds}")
         return spec
 
-    def _raw(self, key, required: bool):
+    def raw(self, key, required: bool):
         present = isinstance(self.value, dict) and self.value.get(key) is not None
         if not present and required:
             raise ProblemError(join(self.path, key), "required")
@@ -266,7 +266,7 @@ class Node:
     def _read(self, key, kinds, required, default, limits):
         """(raw value or None, its path, default, bounds) of a declared key."""
         spec = self.field(key, *kinds)
-        raw = self._raw(key, spec.required if required is None else required)
+        raw = self.raw(key, spec.required if required is None else required)
         bounds = {**spec.limits, **limits}
         return raw, join(self.path, key), spec.default if default is None else default, bounds
 
@@ -275,13 +275,13 @@ class Node:
 
     def mapping(self, key, required: bool | None = None) -> Node:
         spec = child(self.spec, key)
-        raw = self._raw(key, spec.required if required is None else required)
+        raw = self.raw(key, spec.required if required is None else required)
         return Node(raw if raw is not None else {}, join(self.path, key), spec)
 
     def items(self, key) -> list[Node]:
         """The items of a declared list (ListOf) as nodes; absent: none."""
         spec = child(self.spec, key)
-        raw = self._raw(key, spec.required)
+        raw = self.raw(key, spec.required)
         return [Node(item, join(join(self.path, key), i), spec.item)
                 for i, item in enumerate(raw or [])]
 

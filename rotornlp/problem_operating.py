@@ -427,7 +427,7 @@ def _bounds(node: Node, key: str, factor: float, size: int) -> tuple[np.ndarray,
 
 def _free_groups(d: Node, study: str, layup: Layup) -> dict[str, bool]:
     if study == "custom":
-        fr = d.mapping("free")
+        fr = d.mapping("free", required=True)
         free = {g: fr.boolean(g) for g in DESIGN_NAMES}
     else:
         if d.has("free"):

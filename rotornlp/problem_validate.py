@@ -190,7 +190,7 @@ def _layup_angles(node: Node, k: int, plies: int, vary: str, n_elements: int) ->
     """section.layup.ply_angle_deg -> the baseline design angles (rad, Layup.ply_angle order)."""
     path = join(node.path, "ply_angle_deg")
     limits = node.field("ply_angle_deg", "angles").limits
-    raw = node._raw("ply_angle_deg", True)
+    raw = node.raw("ply_angle_deg", True)
 
     def angle(value, where):
         v = to_float(value, where)

@@ -415,7 +415,7 @@ def _whirl_flutter() -> Section:
 def _design() -> Section:
     return Section("the design variables", {
         "study": choice(STUDIES, "which groups are free: a preset or custom (design.free)"),
-        "free": Section("free flags per group (only with study: custom)", {
+        "free": Section("free flags per group (required with study: custom, only then)", {
             name: boolean(f"{name} is free", default=False) for name in DESIGN_NAMES
         }, required=False),
         "bounds": Section("bounds of the groups, in the key's unit (required for a free "
