@@ -371,7 +371,9 @@ def _frequency_placement(k: Node, names: tuple[str, ...]) -> FrequencyPlacement 
     if not k.has("frequency_placement"):
         return None
     fp = k.mapping("frequency_placement")
-    raw_modes = fp.value.get("modes", list(fp.field("modes", "mode_names").default))
+    raw_modes = fp.value.get("modes")  # null: absent, the declared default
+    if raw_modes is None:
+        raw_modes = list(fp.field("modes", "mode_names").default)
     path = join(fp.path, "modes")
     if not isinstance(raw_modes, list) or not raw_modes:
         raise ProblemError(path, "expected a list of mode names such as 'lag 1' or "
@@ -388,7 +390,9 @@ def _frequency_placement(k: Node, names: tuple[str, ...]) -> FrequencyPlacement 
                                "<flap|lag|torsion|axial> <k>' (k = 1, 2, ...), got "
                                f"{type_name(item)}")
         modes.append((words[0], words[1], int(words[2])))
-    raw_cond = fp.value.get("conditions", list(names))
+    raw_cond = fp.value.get("conditions")
+    if raw_cond is None:
+        raw_cond = list(names)
     cpath = join(fp.path, "conditions")
     if not isinstance(raw_cond, list) or not raw_cond:
         raise ProblemError(cpath, "expected a list of condition names")

@@ -245,3 +245,47 @@ def test_validation_and_json_schema_share_the_bounds(path, spec):
             node = node[key]
         node[path[-1]] = math.nextafter(bound, toward)
         assert [".".join(map(str, e.absolute_path)) for e in VALIDATOR.iter_errors(doc)] == []
+
+
+def _optional_keys(spec, doc, path=()):
+    """Paths of the keys present in ``doc`` whose declaration is not required."""
+    if not isinstance(doc, dict) or not isinstance(spec, (Section, MapOf)):
+        return
+    for key, value in doc.items():
+        sub = spec.fields.get(key) if isinstance(spec, Section) else spec.item
+        if sub is None:
+            continue
+        if not sub.required:
+            yield (*path, key)
+        yield from _optional_keys(sub, value, (*path, key))
+
+
+OPTIONAL = [p for p in _optional_keys(PROBLEM, XV15_DOC)
+            if not any(p[:len(u)] == u for u in UNREAD)]
+
+
+def _outcome(doc):
+    try:
+        load_problem(doc, source=str(ROOT / "problems" / "xv15.yaml"))
+    except ProblemError as error:
+        return error.path
+    return "valid"
+
+
+@pytest.mark.parametrize("path", OPTIONAL, ids=[".".join(p) for p in OPTIONAL])
+def test_null_is_absent_for_an_optional_key(path):
+    """``key: null`` on a key that is not required: the JSON Schema accepts it, and rotornlp
+    treats it as the key deleted (the same outcome: valid, or the same error path -- a
+    rule between keys may still need it, e.g. one spelling of the rotor speed)."""
+    nulled = json.loads(json.dumps(XV15_DOC))
+    deleted = json.loads(json.dumps(XV15_DOC))
+    for doc, edit in ((nulled, "null"), (deleted, "delete")):
+        node = doc
+        for key in path[:-1]:
+            node = node[key]
+        if edit == "null":
+            node[path[-1]] = None
+        else:
+            del node[path[-1]]
+    assert list(VALIDATOR.iter_errors(nulled)) == []
+    assert _outcome(nulled) == _outcome(deleted)

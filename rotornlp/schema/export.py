@@ -82,8 +82,17 @@ def _describe(spec) -> str:
     return text_
 
 
+def _or_null(schema: dict) -> dict:
+    """``schema`` or null: YAML ``null`` is the same as absent for a key not required."""
+    if "anyOf" in schema:
+        return {**schema, "anyOf": [*schema["anyOf"], {"type": "null"}]}
+    if "enum" in schema:
+        return {**schema, "enum": [*schema["enum"], None]}
+    return {**schema, "type": [schema["type"], "null"]}
+
+
 def json_schema_of(spec) -> dict:
-    """JSON Schema (draft-07) of a declaration."""
+    """JSON Schema (draft-07) of a declaration (null allowed where the key is optional)."""
     if isinstance(spec, Field):
         out = _value_schema(spec)
     elif isinstance(spec, Section):
@@ -103,7 +112,7 @@ def json_schema_of(spec) -> dict:
         out = {"type": "array", "items": json_schema_of(spec.item)}
         if spec.required:
             out["minItems"] = 1
-    return {"description": _describe(spec), **out}
+    return {"description": _describe(spec), **(out if spec.required else _or_null(out))}
 
 
 def json_schema() -> dict:
