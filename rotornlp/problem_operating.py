@@ -185,6 +185,7 @@ def rotor_speed(node: Node, conditions: tuple, radius: float) -> tuple:
     the conditions with rotor_speed_free and omega_bounds (rad/s) set. lo == hi pins the
     speed (an NLP variable with equal bounds); the nominal rpm need not lie inside."""
     names = tuple(c.name for c in conditions)
+    node.field("free", "names")
     raw = node.value.get("free") if isinstance(node.value, dict) else None
     free_path = join(node.path, "free")
     if raw is None:
@@ -390,7 +391,7 @@ def _frequency_placement(k: Node, names: tuple[str, ...]) -> FrequencyPlacement 
                                "<flap|lag|torsion|axial> <k>' (k = 1, 2, ...), got "
                                f"{type_name(item)}")
         modes.append((words[0], words[1], int(words[2])))
-    raw_cond = fp.value.get("conditions")
+    raw_cond = fp.value.get("conditions") if fp.field("conditions", "names") else None
     if raw_cond is None:
         raw_cond = list(names)
     cpath = join(fp.path, "conditions")

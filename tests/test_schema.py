@@ -289,3 +289,56 @@ def test_null_is_absent_for_an_optional_key(path):
             del node[path[-1]]
     assert list(VALIDATOR.iter_errors(nulled)) == []
     assert _outcome(nulled) == _outcome(deleted)
+
+
+# documents that together use every declared key: xv15.yaml and edits of it for the keys it
+# leaves out (another airfoil model, an explicit layup, other unit spellings, ...)
+VARIANTS = [
+    [],
+    ["airfoil.model=c81", "description=text"],
+    ["section.layup={family: explicit, walls_deg: {top: [10, -10], bottom: [0], leading: [45],"
+     " trailing: [45]}}", "design.study=custom", "design.free={twist: true}",
+     "design.bounds.twist_deg={lower: -25, upper: 45}"],
+    ["conditions.hover={trim: thrust, thrust_N: 30000, omega_rad_s: 59, airspeed_m_s: 0, "
+     "altitude_m: 0, collective_deg: 10}", "constraints.alpha_max_deg={hover: 12}",
+     "whirl_flutter.altitude_m=null", "whirl_flutter.altitude_ft=0",
+     "whirl_flutter.wing.modes.beam.generalized_mass=100",
+     "constraints.stability.max_real_part=0",
+     "constraints.frequency_placement.conditions=[hover]",
+     "solver.ipopt={tol: 1e-8, acceptable_tol: 1e-6, acceptable_iter: 5, constr_viol_tol: 1e-8,"
+     " dual_inf_tol: 1, compl_inf_tol: 1e-4, max_iter: 100, max_cpu_time: 100, linear_solver: "
+     "mumps, print_level: 0, mu_strategy: adaptive, mu_init: 0.1, nlp_scaling_method: "
+     "gradient-based, bound_push: 0.01, bound_frac: 0.01, hessian_approximation: exact, "
+     "warm_start_init_point: 'no', honor_original_bounds: 'yes'}"],
+]
+
+
+def _declared_fields(spec, path=""):
+    if isinstance(spec, Field):
+        yield path, spec
+    elif isinstance(spec, Section):
+        for key, sub in spec.fields.items():
+            yield from _declared_fields(sub, f"{path}.{key}" if path else key)
+    else:
+        yield from _declared_fields(spec.item, f"{path}.<item>")
+
+
+def test_every_declared_key_is_read(monkeypatch):
+    """The validation looks up the declaration of every declared key (Node.field / the
+    typed readers) over VARIANTS: no key is declared and then ignored. (The other way round,
+    a reader of an undeclared key or of the wrong kind raises TypeError.)"""
+    from rotornlp import problem_document
+
+    seen = set()
+    lookup = problem_document.child
+
+    def recording(spec, key):
+        found = lookup(spec, key)
+        seen.add(id(found))
+        return found
+
+    monkeypatch.setattr(problem_document, "child", recording)
+    for overrides in VARIANTS:
+        load_problem(ROOT / "problems" / "xv15.yaml", overrides)
+    unread = [path for path, spec in _declared_fields(PROBLEM) if id(spec) not in seen]
+    assert unread == []
