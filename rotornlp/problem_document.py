@@ -371,14 +371,18 @@ class Node:
         return np.full(n, value)
 
 
-def suffix_choice(node: Node, options: Mapping[str, float], label: str, required=True):
-    """Exactly one of several unit spellings (e.g. airspeed_kt / airspeed_m_s) -> (SI value,
-    its path); the bounds are each spelling's own (in its YAML unit)."""
+def suffix_choice(node: Node, label: str):
+    """The quantity ``label`` of the node's Section given in one of several units (a Spelling
+    of rotornlp.schema, e.g. airspeed_kt / airspeed_m_s): exactly one key (at most one when
+    not required) -> (SI value, its path), or (None, None) when absent and not required. The
+    bounds are each key's own (in its YAML unit)."""
+    spelling = node.spec.spelling(label)
+    options = spelling.keys
     given = [k for k in options if node.has(k)]
     if len(given) > 1:
         raise ProblemError(join(node.path, given[1]), f"give {label} once (also {given[0]})")
     if not given:
-        if required:
+        if spelling.required:
             raise ProblemError(
                 join(node.path, next(iter(options))),
                 f"required ({label}: one of {', '.join(options)})",

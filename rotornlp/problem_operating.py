@@ -48,8 +48,6 @@ from rotornlp.schema import (
     DEGREE,
     DESIGN_GROUPS,
     DESIGN_NAMES,
-    FOOT,
-    KNOT,
     MODE_SYSTEMS,
     MODE_TYPES,
     RPM,
@@ -123,10 +121,9 @@ def conditions(node: Node, radius: float, solidity: float) -> tuple[Condition, .
 def _condition(c: Node, name: str, radius: float, solidity: float) -> Condition:
     if not isinstance(c.value, dict) or not c.value:
         raise ProblemError(c.path, "empty condition")
-    omega, omega_path = suffix_choice(c, {"rpm": RPM, "omega_rad_s": 1.0}, "rotor speed")
-    airspeed, _ = suffix_choice(c, {"airspeed_kt": KNOT, "airspeed_m_s": 1.0}, "axial airspeed")
-    altitude, altitude_path = suffix_choice(c, {"altitude_ft": FOOT, "altitude_m": 1.0},
-                                            "altitude")
+    omega, omega_path = suffix_choice(c, "rotor speed")
+    airspeed, _ = suffix_choice(c, "axial airspeed")
+    altitude, altitude_path = suffix_choice(c, "altitude")
     temperature, pressure, density, sound = atmosphere(altitude, altitude_path)
     trim = c.choice("trim")
     thrust_target = None
@@ -518,8 +515,7 @@ def whirl_flutter(root: Node) -> WhirlFlutter | None:
     if not root.has("whirl_flutter"):
         return None
     wf = root.mapping("whirl_flutter")
-    altitude, alt_path = suffix_choice(wf, {"altitude_m": 1.0, "altitude_ft": FOOT},
-                                       "altitude", required=False)
+    altitude, alt_path = suffix_choice(wf, "altitude")
     altitude = 0.0 if altitude is None else altitude
     atmosphere(altitude, alt_path or join(wf.path, "altitude_m"))
     requirement = wf.number("requirement_kt")

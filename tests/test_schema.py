@@ -274,9 +274,9 @@ def _outcome(doc):
 
 @pytest.mark.parametrize("path", OPTIONAL, ids=[".".join(p) for p in OPTIONAL])
 def test_null_is_absent_for_an_optional_key(path):
-    """``key: null`` on a key that is not required: the JSON Schema accepts it, and rotornlp
-    treats it as the key deleted (the same outcome: valid, or the same error path -- a
-    rule between keys may still need it, e.g. one spelling of the rotor speed)."""
+    """``key: null`` on a key that is not required is the key deleted, for rotornlp and for
+    the JSON Schema alike (the same outcome: valid, or the same error paths -- a rule
+    between keys may still need it, e.g. one spelling of the rotor speed)."""
     nulled = json.loads(json.dumps(XV15_DOC))
     deleted = json.loads(json.dumps(XV15_DOC))
     for doc, edit in ((nulled, "null"), (deleted, "delete")):
@@ -287,7 +287,10 @@ def test_null_is_absent_for_an_optional_key(path):
             node[path[-1]] = None
         else:
             del node[path[-1]]
-    assert list(VALIDATOR.iter_errors(nulled)) == []
+    def flagged(doc):
+        return sorted(".".join(map(str, e.absolute_path)) for e in VALIDATOR.iter_errors(doc))
+
+    assert flagged(nulled) == flagged(deleted)
     assert _outcome(nulled) == _outcome(deleted)
 
 
@@ -342,3 +345,45 @@ def test_every_declared_key_is_read(monkeypatch):
         load_problem(ROOT / "problems" / "xv15.yaml", overrides)
     unread = [path for path, spec in _declared_fields(PROBLEM) if id(spec) not in seen]
     assert unread == []
+
+
+SPELLING_CASES = [
+    # (overrides, path rotornlp names): a quantity given twice, or not at all
+    (["conditions.hover.omega_rad_s=59.2"], "conditions.hover.omega_rad_s"),
+    (["conditions.hover.rpm=null"], "conditions.hover.rpm"),
+    (["conditions.cruise.airspeed_m_s=154"], "conditions.cruise.airspeed_m_s"),
+    (["conditions.cruise.altitude_ft=null"], "conditions.cruise.altitude_ft"),
+    (["whirl_flutter.altitude_ft=0"], "whirl_flutter.altitude_ft"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "path"), SPELLING_CASES,
+                         ids=[o[0] for o, _ in SPELLING_CASES])
+def test_one_spelling_of_a_quantity(overrides, path):
+    """One of several unit spellings (Spelling of the declaration): given twice or missing,
+    rotornlp names the key and the JSON Schema rejects the mapping; the other spelling
+    alone is valid for both."""
+    from rotornlp.problem import apply_overrides
+
+    doc = apply_overrides(XV15_DOC, overrides)
+    with pytest.raises(ProblemError) as err:
+        load_problem(doc, source=str(ROOT / "problems" / "xv15.yaml"))
+    assert err.value.path == path
+    parent = path.rsplit(".", 1)[0]
+    assert [".".join(map(str, e.absolute_path)) for e in VALIDATOR.iter_errors(doc)] == [parent]
+
+
+def test_the_other_spelling_is_valid():
+    from rotornlp.problem import apply_overrides
+
+    doc = apply_overrides(XV15_DOC, ["conditions.hover.rpm=null",
+                                     "conditions.hover.omega_rad_s=59.166661",
+                                     "conditions.cruise.altitude_ft=null",
+                                     "conditions.cruise.altitude_m=7620",
+                                     "whirl_flutter.altitude_m=null",
+                                     "whirl_flutter.altitude_ft=0"])
+    assert list(VALIDATOR.iter_errors(doc)) == []
+    problem = load_problem(doc, source=str(ROOT / "problems" / "xv15.yaml"))
+    # 565 rpm = 59.1667 rad/s; 25,000 ft = 7620 m (international foot): the same conditions
+    assert problem.condition("hover").rpm == pytest.approx(565.0, rel=1e-6)
+    assert problem.condition("cruise").altitude == pytest.approx(7620.0, abs=1e-9)

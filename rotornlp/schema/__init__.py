@@ -130,13 +130,28 @@ class Field:
 
 
 @dataclass(frozen=True)
+class Spelling:
+    """One quantity a Section may give in one of several units: exactly one of ``keys``
+    (at most one when not required), each key with its factor to SI."""
+
+    label: str
+    keys: dict
+    required: bool = True
+
+
+@dataclass(frozen=True)
 class Section:
-    """A mapping of fixed keys. ``shorthand``: true/false may stand for it (``{enforce: ...}``)."""
+    """A mapping of fixed keys. ``shorthand``: true/false may stand for it (``{enforce: ...}``);
+    ``spellings``: quantities given by one of several keys (Spelling)."""
 
     doc: str
     fields: dict
     required: bool = True
     shorthand: bool = False
+    spellings: tuple = ()
+
+    def spelling(self, label: str) -> Spelling:
+        return next(s for s in self.spellings if s.label == label)
 
 
 @dataclass(frozen=True)
@@ -272,8 +287,7 @@ _ATMOSPHERE = (f"outside the standard atmosphere model [{MINIMUM_ALTITUDE:.0f}, 
 
 
 def _condition() -> Section:
-    return Section("one flight condition (axial flow); one spelling each of rotor speed, "
-                   "airspeed and altitude", {
+    return Section("one flight condition (axial flow)", {
         "ct_sigma": optional("number", "thrust coefficient over solidity C_T/sigma (trim "
                              "ct_sigma; or thrust with trim: thrust)", gt=0.0, lt=0.3),
         "rpm": optional("number", "rotor speed (or omega_rad_s)", "rpm", gt=0.0),
@@ -295,7 +309,9 @@ def _condition() -> Section:
         "metric": optional("choice", "the performance metric of the condition (default "
                            "figure_of_merit in hover, axial_efficiency with airspeed)",
                            choices=METRICS),
-    })
+    }, spellings=(Spelling("rotor speed", {"rpm": RPM, "omega_rad_s": 1.0}),
+                  Spelling("axial airspeed", {"airspeed_kt": KNOT, "airspeed_m_s": 1.0}),
+                  Spelling("altitude", {"altitude_ft": FOOT, "altitude_m": 1.0})))
 
 
 def _constraints() -> Section:
@@ -409,7 +425,8 @@ def _whirl_flutter() -> Section:
             "semispan_m": number("wing semispan", "m", gt=0.0),
             "modes": MapOf("the wing/pylon modes by name (at least one)", mode),
         }),
-    }, required=False)
+    }, required=False, spellings=(Spelling("altitude", {"altitude_m": 1.0, "altitude_ft": FOOT},
+                                           required=False),))
 
 
 def _design() -> Section:
@@ -471,14 +488,16 @@ def _section() -> Section:
                                                        gt=0.0),
             "wall_thickness_vertical_m": per_element("leading/trailing wall thickness t_v",
                                                      "m", gt=0.0),
-            "center_x2_m": per_element("box centre ahead of the quarter chord", "m",
+            "center_x2_m": per_element("box centre from the quarter chord, + toward the leading "
+                                       "edge", "m",
                                        default=0.0),
         }),
         "nonstructural_mass_kg_m": per_element("nonstructural mass (a design group)", "kg/m",
                                                ge=0.0),
         "fixed_mass": Section("fixed (non-design) mass of the blade", {
             "distributed_kg_m": per_element("distributed fixed mass", "kg/m", ge=0.0),
-            "x2_m": per_element("its centroid ahead of the reference line (|x2| <= chord)", "m",
+            "x2_m": per_element("its chordwise centroid from the quarter chord, + toward the "
+                                "leading edge (|x2| <= chord)", "m",
                                 default=0.0),
             "radius_of_gyration_x2_m": per_element("chordwise radius of gyration (<= chord)",
                                                    "m", default=0.0, ge=0.0),
@@ -600,5 +619,6 @@ def allowed_keys(spec) -> list[str]:
 
 
 __all__ = ["PROBLEM", "BOUND_PAIR", "SECTION_KEYS", "Field", "Section", "MapOf", "ListOf",
+           "Spelling",
            "child", "allowed_keys", "KINDS"]
 

@@ -10,7 +10,16 @@ from __future__ import annotations
 
 import json
 
-from rotornlp.schema import BOUND_PAIR, KINDS, MODE_NAME_PATTERN, PROBLEM, Field, MapOf, Section
+from rotornlp.schema import (
+    BOUND_PAIR,
+    KINDS,
+    MODE_NAME_PATTERN,
+    PROBLEM,
+    Field,
+    MapOf,
+    Section,
+    Spelling,
+)
 
 _BOUND_KEYWORDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMaximum",
                    "le": "maximum"}
@@ -82,6 +91,19 @@ def _describe(spec) -> str:
     return text_
 
 
+def _spelling_schema(spelling: Spelling) -> dict:
+    """Exactly one of the spelling's keys given (not null), or at most one if not required
+    (on a mapping; a null Section is absent)."""
+    given = [{"required": [k], "properties": {k: {"not": {"type": "null"}}}}
+             for k in spelling.keys]
+    if spelling.required:
+        rule = {"oneOf": given}
+    else:
+        rule = {"not": {"anyOf": [{"allOf": [a, b]} for i, a in enumerate(given)
+                                  for b in given[i + 1:]]}}
+    return {"if": {"type": "object"}, "then": rule}
+
+
 def _or_null(schema: dict) -> dict:
     """``schema`` or null: YAML ``null`` is the same as absent for a key not required."""
     if "anyOf" in schema:
@@ -102,6 +124,8 @@ def json_schema_of(spec) -> dict:
         required = [k for k, v in spec.fields.items() if v.required]
         if required:
             out["required"] = required
+        if spec.spellings:
+            out["allOf"] = [_spelling_schema(s) for s in spec.spellings]
         if spec.shorthand:
             out = {"anyOf": [{"type": "boolean"}, out]}
     elif isinstance(spec, MapOf):
@@ -173,8 +197,11 @@ def _rows(spec, path: str, out: list) -> None:
     if isinstance(spec, Section):
         if path:
             what = "mapping" + (" or true/false" if spec.shorthand else "")
+            doc = spec.doc + "".join(
+                f"; {s.label}: {'one' if s.required else 'at most one'} of "
+                + ", ".join(f"`{k}`" for k in s.keys) for s in spec.spellings)
             out.append(f"| `{path}` | {what} | | | {'required' if spec.required else ''} | "
-                       f"{_cell(spec.doc)} |")
+                       f"{_cell(doc)} |")
         for key, sub in spec.fields.items():
             _rows(sub, f"{path}.{key}" if path else key, out)
         return
