@@ -163,7 +163,6 @@ def read_document(path: str | Path) -> dict:
     return doc
 
 
-
 # ---------------------------------------------------------------------------------------------
 # validation helpers
 # ---------------------------------------------------------------------------------------------
@@ -249,10 +248,15 @@ class Node:
         self.path = path
         self.spec = spec
 
+    def declaration(self, key):
+        """The declaration (rotornlp.schema) of ``key`` under this node: every reader looks
+        its key up here."""
+        return child(self.spec, key)
+
     def field(self, key, *kinds) -> Field:
         """The declaration of ``key`` (a Field of one of ``kinds``): a reader of the wrong
         kind or an undeclared key is a programming error, never the user's."""
-        spec = child(self.spec, key)
+        spec = self.declaration(key)
         if not isinstance(spec, Field) or (kinds and spec.kind not in kinds):
             raise TypeError(f"{join(self.path, key)} is declared {spec!r}, read as {kinds}")
         return spec
@@ -274,13 +278,13 @@ class Node:
         return isinstance(self.value, dict) and self.value.get(key) is not None
 
     def mapping(self, key, required: bool | None = None) -> Node:
-        spec = child(self.spec, key)
+        spec = self.declaration(key)
         raw = self.raw(key, spec.required if required is None else required)
         return Node(raw if raw is not None else {}, join(self.path, key), spec)
 
     def items(self, key) -> list[Node]:
         """The items of a declared list (ListOf) as nodes; absent: none."""
-        spec = child(self.spec, key)
+        spec = self.declaration(key)
         raw = self.raw(key, spec.required)
         return [Node(item, join(join(self.path, key), i), spec.item)
                 for i, item in enumerate(raw or [])]

@@ -346,10 +346,11 @@ def _per_condition(node: Node, key: str, names, factor: float = 1.0) -> dict:
 
 
 def _element_indices(node: Node, key: str, n: int) -> tuple[int, ...]:
+    default = node.field(key, "elements").default
     raw = node.value.get(key) if isinstance(node.value, dict) else None
     path = join(node.path, key)
     if raw is None:
-        raw = node.field(key, "elements").default
+        raw = default
     if raw == "root":
         return (0,)
     if raw == "all":
@@ -369,9 +370,10 @@ def _frequency_placement(k: Node, names: tuple[str, ...]) -> FrequencyPlacement 
     if not k.has("frequency_placement"):
         return None
     fp = k.mapping("frequency_placement")
+    default_modes = fp.field("modes", "mode_names").default
     raw_modes = fp.value.get("modes")  # null: absent, the declared default
     if raw_modes is None:
-        raw_modes = list(fp.field("modes", "mode_names").default)
+        raw_modes = list(default_modes)
     path = join(fp.path, "modes")
     if not isinstance(raw_modes, list) or not raw_modes:
         raise ProblemError(path, "expected a list of mode names such as 'lag 1' or "

@@ -403,6 +403,7 @@ def validate(doc: dict, source: str | None) -> Problem:
     check_keys(doc, PROBLEM, "")
     root = Node(doc)
     name = root.text("name")
+    root.text("description")  # free text, only checked to be text
     rotor = _rotor(root.mapping("rotor"))
     blade = _blade(root.mapping("blade"), rotor)
     airfoil = _airfoil(root.mapping("airfoil"), source)

@@ -330,17 +330,17 @@ def test_every_declared_key_is_read(monkeypatch):
     """The validation looks up the declaration of every declared key (Node.field / the
     typed readers) over VARIANTS: no key is declared and then ignored. (The other way round,
     a reader of an undeclared key or of the wrong kind raises TypeError.)"""
-    from rotornlp import problem_document
+    from rotornlp.problem_document import Node
 
     seen = set()
-    lookup = problem_document.child
+    lookup = Node.declaration
 
-    def recording(spec, key):
-        found = lookup(spec, key)
+    def recording(node, key):
+        found = lookup(node, key)
         seen.add(id(found))
         return found
 
-    monkeypatch.setattr(problem_document, "child", recording)
+    monkeypatch.setattr(Node, "declaration", recording)  # the readers, not the key check
     for overrides in VARIANTS:
         load_problem(ROOT / "problems" / "xv15.yaml", overrides)
     unread = [path for path, spec in _declared_fields(PROBLEM) if id(spec) not in seen]
