@@ -52,6 +52,7 @@ from rotornlp.schema import (
     MODE_TYPES,
     RPM,
     STUDY_PRESETS,
+    declared,
 )
 
 _LINEAR_SOLVER_PROBE = """
@@ -140,9 +141,10 @@ def _condition(c: Node, name: str, radius: float, solidity: float) -> Condition:
                                    "give ct_sigma or thrust_N with trim: thrust, not both")
             thrust_target = c.number("thrust_N", required=True)
             ct_sigma = thrust_target / norm
-            if not ct_sigma < 0.3:
+            limit = c.field("ct_sigma").lt  # the declared range of ct_sigma
+            if not ct_sigma < limit:
                 raise ProblemError(join(c.path, "thrust_N"),
-                                   f"C_T/sigma {ct_sigma:.3f} at this rpm: must be < 0.3")
+                                   f"C_T/sigma {ct_sigma:.3f} at this rpm: must be < {limit:g}")
         else:
             ct_sigma = c.number("ct_sigma", required=True)
             thrust_target = ct_sigma * norm
@@ -454,6 +456,8 @@ def design(d: Node, layup: Layup, baseline: dict, n: int) -> Design:
     free = _free_groups(d, study, layup)
     positive = {"box_width", "box_height", "wall_thickness_horizontal", "wall_thickness_vertical"}
     bounds_node = d.mapping("bounds")
+    angle = declared("section.layup.ply_angle_deg")
+    ply_range = (angle.ge, angle.le)  # the declared range of a ply angle (deg)
     variables = []
     for group, bound_key, size_spec, factor in DESIGN_GROUPS:
         size = n if size_spec == "element" else (
@@ -462,9 +466,10 @@ def design(d: Node, layup: Layup, baseline: dict, n: int) -> Design:
         path = join(bounds_node.path, bound_key)
         if bounds_node.has(bound_key):
             lower, upper = _bounds(bounds_node, bound_key, factor, size)
-            if group == "ply_angle" and size and (np.min(lower) < -90 * DEGREE
-                                                  or np.max(upper) > 90 * DEGREE):
-                raise ProblemError(path, "ply angle bounds must lie within [-90, 90] deg")
+            if group == "ply_angle" and size and (np.min(lower) < ply_range[0] * DEGREE
+                                                  or np.max(upper) > ply_range[1] * DEGREE):
+                raise ProblemError(path, f"ply angle bounds must lie within [{ply_range[0]:g}, "
+                                         f"{ply_range[1]:g}] deg")
             if group in positive and np.min(lower) <= 0.0:
                 raise ProblemError(path, "lower bound must be > 0")
             if group == "nonstructural_mass" and np.min(lower) < 0.0:

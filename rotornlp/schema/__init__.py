@@ -612,6 +612,14 @@ def child(spec, key):
     raise KeyError(key)
 
 
+def declared(path: str):
+    """The declaration at a dotted path of fixed keys, e.g. ``declared("rotor.radius")``."""
+    spec = PROBLEM
+    for key in path.split("."):
+        spec = child(spec, key)
+    return spec
+
+
 def allowed_keys(spec) -> list[str]:
     """The fixed keys of a Section (none for a MapOf or a Field)."""
     return list(spec.fields) if isinstance(spec, Section) else []
@@ -620,5 +628,5 @@ def allowed_keys(spec) -> list[str]:
 
 __all__ = ["PROBLEM", "BOUND_PAIR", "SECTION_KEYS", "Field", "Section", "MapOf", "ListOf",
            "Spelling",
-           "child", "allowed_keys", "KINDS"]
+           "child", "declared", "allowed_keys", "KINDS"]
 
