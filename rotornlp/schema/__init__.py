@@ -116,6 +116,11 @@ class Field:
     item: Field | None = None
     note: str = ""  # why the bounds, appended to a range error
 
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown field kind {self.kind!r}")
+        if self.required and self.default is not None:
+            raise ValueError(f"a required field has no default ({self.doc!r})")
 
     @property
     def limits(self) -> dict:
@@ -172,6 +177,7 @@ class ListOf:
     required: bool = False
 
 
+# Field constructors: a key is required unless it has a default or says required=False
 def number(doc, unit="", *, required=None, default=None, **bounds) -> Field:
     return Field("number", doc, unit, default=default,
                  required=default is None if required is None else required, **bounds)
