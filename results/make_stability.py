@@ -52,14 +52,24 @@ def _least(mode_list, count=3):
 
 
 def ply_sweep(problem, model):
-    """Modes of each system at each ply angle (shapes kept for tracking)."""
+    """Modes of each system at each ply angle (shapes kept for tracking). The steady states
+    by Newton from the rigid-blade guess, and where that fails from the converged states of
+    the neighbouring angle (continuation, from +25 deg down); the angles where neither
+    converges end the sweep there. Returns (the angles swept, the tracks, the angles with no
+    converged steady state)."""
     base = baseline_design(problem)
-    steps = []
-    for ply in PLY_SWEEP_DEG:
+    steps, angles, failed, previous = [], [], [], None
+    for ply in PLY_SWEEP_DEG[::-1]:
         design = replace(base, ply_angle=float(np.radians(ply)))
         analysis = solve_analysis(problem, design, model)
+        if not analysis.converged and previous is not None:
+            analysis = solve_analysis(problem, design, model, initial_states=previous)
         if not analysis.converged:
-            raise RuntimeError(f"analysis did not converge at ply {ply} deg")
+            failed = [float(a) for a in PLY_SWEEP_DEG if a <= ply]
+            print(f"  ply {ply:+.0f} deg: no converged steady state; sweep ends", flush=True)
+            break
+        previous = {n: c.z for n, c in analysis.conditions.items()}
+        angles.insert(0, float(ply))
         props = model.blade.properties(design)
         mass = float(props.blade_mass)
         entry = {}
@@ -69,7 +79,7 @@ def ply_sweep(problem, model):
                                                 include_shapes=True)
             entry[(name, "cyclic")] = modes(cyclic_system(cm, z, props.structure, mass),
                                             include_shapes=True)
-        steps.append(entry)
+        steps.insert(0, entry)
         print(f"  ply {ply:+.0f} deg done", flush=True)
     out = {}
     for key in steps[0]:
@@ -85,7 +95,7 @@ def ply_sweep(problem, model):
             "max_real_part": [max(m["real"] for m in s[key]) for s in steps],
             "least_damped_at_last": _least(last, 1),
         }
-    return out
+    return angles, out, failed
 
 
 def whirl_sweep(problem, model, design, analysis, speeds_kt):
@@ -115,14 +125,14 @@ def whirl_sweep(problem, model, design, analysis, speeds_kt):
     return rows
 
 
-def plot_ply(sweep, path):
+def plot_ply(sweep, angles, path):
     fig, axes = plt.subplots(2, 2, figsize=(11, 8), sharex=True)
     for ax, key in zip(axes.ravel(), ("hover/collective", "hover/cyclic",
                                       "cruise/collective", "cruise/cyclic"), strict=True):
         for track in sweep[key]["tracks"]:
             zeta = [m["damping_ratio"] for m in track]
             label = f"{track[0]['type']} {track[0]['frequency_per_rev']:.2f}/rev"
-            ax.plot(PLY_SWEEP_DEG, zeta, marker="o", ms=3, label=label)
+            ax.plot(angles, zeta, marker="o", ms=3, label=label)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_title(key.replace("/", ", "))
         ax.set_ylabel("damping ratio")
@@ -201,6 +211,11 @@ def markdown(result):
     for k, ply in enumerate(result["ply_sweep_deg"]):
         lines.append(f"| {ply:+.0f} | " + " | ".join(
             f"{v['max_real_part'][k]:+.4f}" for v in result["ply_sweep"].values()) + " |")
+    failed = result.get("ply_sweep_not_converged_deg") or []
+    if failed:
+        lines += ["", "No converged steady state at ply " + ", ".join(f"{a:+.0f}" for a in
+                  failed) + " deg (Newton from the rigid-blade guess and from the next "
+                  "angle's states): the sweep ends there."]
     lines.append("")
     return "\n".join(lines) + "\n"
 
@@ -236,12 +251,14 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
                                      "source": "results/sand_studies.json ply_both",
                                      "stability": stability_check(problem, design, model, an)}
             print("ply optimum done", flush=True)
-    result["ply_sweep_deg"] = PLY_SWEEP_DEG.tolist()
-    result["ply_sweep"] = ply_sweep(problem, model)
+    angles, tracks, failed = ply_sweep(problem, model)
+    result["ply_sweep_deg"] = angles
+    result["ply_sweep"] = tracks
+    result["ply_sweep_not_converged_deg"] = failed
     speeds = np.arange(100.0, 500.1, 10.0)
     result["whirl_sweep"] = whirl_sweep(problem, model, base, analysis, speeds)
     (out / "stability.json").write_text(json.dumps(result, indent=1))
-    plot_ply(result["ply_sweep"], out / "stability_ply_sweep.png")
+    plot_ply(result["ply_sweep"], result["ply_sweep_deg"], out / "stability_ply_sweep.png")
     plot_whirl(result["whirl_sweep"],
                result["baseline"]["stability"]["whirl_flutter"]["flutter_speed_kt"],
                out / "stability_whirl.png")

@@ -189,6 +189,16 @@ def _first(row):
     return row["elastic_sweep"][0]["airspeed_kt"] if row.get("elastic_sweep") else None
 
 
+def _damping_text(setup) -> str:
+    """The blades' structural damping of the run (setup), in words."""
+    d = setup.get("structural_damping") or {}
+    if not d.get("damping_ratio"):
+        return "NO blade structural damping"
+    return (f"blade structural damping {100 * d['damping_ratio']:g} % of critical at "
+            f"{d['reference_frequency_hz']:g} Hz, stiffness-proportional "
+            "(constraints.stability.structural_damping)")
+
+
 def render(data):
     rows, setup = data["designs"], data["setup"]
     prediction = setup["design_stage_prediction"]
@@ -204,7 +214,7 @@ def render(data):
              "thrust scaled with dynamic pressure. Elastic model: "
              "rotornlp.stability.whirl_elastic (intrinsic beams, eq. 12 loads, Peters-He "
              f"`m = 0` and `m = 1`, gimbal spring and delta3 = {setup['delta3_deg']:g} "
-             "deg, NO blade structural damping on this branch). 'boundary' = first mode of any "
+             f"deg, {_damping_text(setup)}). 'boundary' = first mode of any "
              "kind with Re > 0; 'whirl' = first wing-named mode with Re > 0.", "",
              "## Baseline", "",
              "| model | flutter speed (kt) | critical mode |", "|---|---|---|",
@@ -273,11 +283,21 @@ def discussion(base, rows, setup):
 
     req = base["requirement_kt"]
     prediction = setup["design_stage_prediction"]["flutter_speed_kt"]
+    damped = bool((setup.get("structural_damping") or {}).get("damping_ratio"))
     stiff = base["stiff_blade"]
     diff = 100 * (stiff["boundary_kt"] - base["rigid_flutter_kt"]) / base["rigid_flutter_kt"]
     ply = [r for r in rows if r["group"] == "ply_sweep" and "note" not in r]
     rigid_span = (min(r["rigid_flutter_kt"] for r in ply), max(r["rigid_flutter_kt"] for r in ply))
-    return [
+    whirl = [r["elastic_whirl_kt"] for r in ply if r["elastic_whirl_kt"] is not None]
+    optima = [r for r in rows if r["group"] not in ("baseline", "ply_sweep") and "note" not in r]
+    below = [r["label"] for r in optima
+             if r["elastic_whirl_kt"] is not None and r["elastic_whirl_kt"] < req]
+    not_run = [r["label"] for r in rows if "note" in r]
+    base_whirl = base["elastic_whirl_kt"]
+    relation = ("below" if base_whirl is not None and base_whirl < base["rigid_flutter_kt"]
+                else "above")
+    iso = base.get("isolated_rotor")
+    lines = [
         "## Reading", "",
         f"* Stiff-blade limit: with EI, GJ, EA x {stiff['stiffness_scale']:.0e} the elastic model "
         f"flutters at {stiff['boundary_kt']:.1f} kt ({stiff['boundary_mode']}) against the "
@@ -285,52 +305,50 @@ def discussion(base, rows, setup):
         f"{diff:+.1f} %: the two formulations agree; what remains is their aerodynamics "
         "(Peters-He dynamic inflow vs frozen uniform momentum inflow, non-circulatory terms, "
         "quadrature, precone; tests/test_whirl_elastic.py).",
-        f"* Elastic baseline: the wing modes go unstable at {_fmt(base['elastic_whirl_kt'])} kt "
-        f"({base['elastic_whirl_mode']}), the design-stage prediction's critical mode, but "
-        f"{base['rigid_flutter_kt'] - base['elastic_whirl_kt']:.0f} kt below the rigid-blade "
-        f"value and below the design-stage ~{prediction:g} kt. The difference is the blades' own "
-        "dynamics: the in-plane (lag) flexibility couples the hub's fore-aft/yaw motion of "
-        "the chord mode with the regressing and advancing lag modes, which a rigid blade "
-        "cannot do. The first instability of all is earlier still, at "
-        f"{_fmt(base['elastic_boundary_kt'])} kt, a {base['elastic_boundary_mode']} mode; the "
-        "rotor alone at that speed already has Re = "
-        f"{base['isolated_rotor']['cyclic']['max_real_part']:+.3f} 1/s in its cyclic "
-        f"{base['isolated_rotor']['cyclic']['type']} mode "
-        f"({base['isolated_rotor']['cyclic']['frequency_per_rev']:.2f}/rev): the "
-        "low-frequency (omega_lag - Omega) lag mode of the undamped blade at sea-level "
-        "dynamic pressure, not whirl flutter.",
-        "* No blade structural damping is in these blades (the structural-damping input of "
-        "the credible-optimum issue was not on main when this ran). Lag modes are the ones "
-        "a few percent of structural damping stabilizes, so the boundary and the chord-mode "
-        "speed are lower bounds that will rise with it; the stiff-blade and rigid results do "
-        "not depend on it.",
+        f"* Elastic baseline ({_damping_text(setup)}): the wing modes go unstable at "
+        f"{_fmt(base_whirl)} kt ({base['elastic_whirl_mode']}), {relation} the rigid-blade "
+        f"{base['rigid_flutter_kt']:.0f} kt, beside the design-stage ~{prediction:g} kt "
+        f"(critical mode {setup['design_stage_prediction']['critical_mode']}); the first "
+        f"instability of any mode is at {_fmt(base['elastic_boundary_kt'])} kt "
+        f"({base['elastic_boundary_mode']})."
+        + (f" The rotor alone at that speed has Re = {iso['cyclic']['max_real_part']:+.3f} 1/s "
+           f"in its cyclic {iso['cyclic']['type']} mode "
+           f"({iso['cyclic']['frequency_per_rev']:.2f}/rev)." if iso else "")
+        + " Where the elastic speed is below the rigid one, the difference is the blades' own "
+        "dynamics: the in-plane (lag) flexibility couples the hub's fore-aft/yaw motion of the "
+        "chord mode with the regressing and advancing lag modes, which a rigid blade cannot do.",
         f"* Extension-twist coupling (CUS ply sweep): the rigid model gives "
         f"{rigid_span[0]:.1f}-{rigid_span[1]:.1f} kt for every ply angle (it sees the blade "
-        "only through mass and twist); the elastic model changes with the ply angle (table), "
-        "and where the first instability is below the swept range's start it is a blade "
-        "mode: " + ("; ".join(f"{r['label']}: {r['elastic_boundary_mode']}"
-                              for r in ply if r["elastic_boundary_kt"] is not None
-                              and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
-                    or "none") + ". The rotor-alone table says which of the boundaries the "
-        "rotor has by itself (Re > 0 there) and which need the wing (Re < 0 alone: "
-        + ("; ".join(f"{r['label']}, {r['elastic_boundary_mode']}" for r in ply
-                     if "isolated_rotor" in r
-                     and max(r["isolated_rotor"][s]["max_real_part"]
-                             for s in ("collective", "cyclic")) < 0) or "none")
-        + "). So yes: "
-        "strong extension-twist coupling changes the boundary by far more than the rigid "
-        "model can show, in both directions; without blade structural damping almost every "
-        "design, the baseline included, is below the requirement in this model, so the "
-        f"question whether tailoring LOSES {req:g} kt can be answered only once that damping is "
-        "in (the elastic whirl speeds of the optima are listed beside the baseline's).",
-        f"* Not answered here: the cost of keeping {req:g} kt as a constraint (the elastic model "
-        "is a post-check, not a linearized row of the sequential stability constraint), and "
-        "the designs whose sea-level whirl trim does not converge along the sweep (the "
-        "73-variable ones; listed with the airspeed and residual).",
+        "only through mass and twist); the elastic whirl speed spans "
+        + (f"{min(whirl):.1f}-{max(whirl):.1f} kt over the ply angles that reach a flutter "
+           "speed in the sweep" if whirl else "no flutter speed in the sweep")
+        + ": strong extension-twist coupling moves the whirl boundary by far more than the "
+        "rigid model can show. Where the first instability is at the swept range's start it is "
+        "a blade mode: " + ("; ".join(f"{r['label']}: {r['elastic_boundary_mode']}"
+                                      for r in ply if r["elastic_boundary_kt"] is not None
+                                      and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
+                            or "none") + ".",
+        "* The paper's question for the optima of results/ (elastic model, wing modes): "
+        + (f"below {req:g} kt: {', '.join(below)}" if below else
+           f"none is below {req:g} kt, so keeping the requirement costs nothing for them (as a "
+           "constraint it would be inactive)")
+        + ". The elastic model is a post-check with the honesty rules of the isolated-rotor "
+        "modes (whirl_flutter.elastic_blades: a boundary below the requirement makes the "
+        "status unstable), not yet a linearized row of the sequential stability constraint"
+        + (f"; the cost of keeping {req:g} kt for the designs below it is not computed here."
+           if below else ".")
+        + (" Not evaluated (the sea-level whirl trim did not converge along the sweep): "
+           + ", ".join(not_run) + "." if not_run else ""),
         "* The 'wing modes' criterion names each mode by the larger kinetic-energy share "
         "(wing with the rotor, or the blades relative to the shaft); strongly coupled modes "
         "can change name along the sweep, so that column is a label on the same eigenvalues, "
         "the boundary column is not.", ""]
+    if not damped:
+        lines.insert(3, "* No blade structural damping is in these blades: lag modes are the "
+                     "ones a few percent of structural damping stabilizes, so the boundary and "
+                     "the chord-mode speed are lower bounds; the stiff-blade and rigid results "
+                     "do not depend on it.")
+    return lines
 
 
 def plot(data, path):
@@ -364,10 +382,15 @@ def setup() -> dict:
     prediction it compares with."""
     from rotornlp.problem import read_document
 
-    whirl = read_document(str(PROBLEM))["whirl_flutter"]
+    document = read_document(str(PROBLEM))
+    whirl = document["whirl_flutter"]
+    damping = document["constraints"]["stability"].get("structural_damping") or {}
     return {"rpm": whirl["rotor"]["rpm"], "delta3_deg": whirl["rotor"]["delta3_deg"],
             "sweep_max_kt": whirl["airspeed_sweep_kt"]["max"],
-            "design_stage_prediction": DESIGN_STAGE}
+            "design_stage_prediction": DESIGN_STAGE,
+            "structural_damping": {"damping_ratio": float(damping.get("damping_ratio", 0.0)),
+                                   "reference_frequency_hz":
+                                       damping.get("reference_frequency_hz")}}
 
 
 def compute(out, quick=False, argv=()):
