@@ -11,11 +11,12 @@ elastic model's (rotornlp.stability.whirl_elastic): the stability boundary (the 
 any kind with Re > 0) and the whirl-flutter speed (the first WING mode with Re > 0), both by
 the same sweep-and-bisection search. The baseline uses the problem file's sweep; the other
 designs, to fit the run in the time, a sweep from 200 kt in 20 kt steps to 1 kt (stated in
-the md). Designs: the baseline, the CUS ply-angle sweep -30..+30 deg, every stored optimum
-that can be rebuilt (results/couplings.json: one SAND optimum of each layup family;
-results/sand_studies.json: the ply and ply+twist optima; results/stability_constrained.json
-and results/stability_all.json: the stability-constrained designs, including the 73-variable
-ones).
+the md). Designs (:func:`designs`): the baseline, the CUS ply-angle sweep -30..+30 deg, the
+SAND optima of results/sand_studies.json (ply, ply + twist with stability imposed), the main
+job's 73-variable optimum (results/data/main_job_result.json: the result.json of
+``python -m rotornlp.solve problems/xv15.yaml``) and one SAND optimum of each layup family
+(results/couplings.json). ``--groups baseline,ply_sweep,sand`` evaluates only those groups
+(into the parts directory; ``--merge`` then collects).
 """
 
 from __future__ import annotations
@@ -50,10 +51,23 @@ OUTPUT = "whirl_elastic.md"
 
 
 def designs():
-    """(label, group, overrides, design-builder) of every design of the study."""
+    """(label, group, overrides, design-builder) of every design of the study: the baseline,
+    the CUS ply sweep, the SAND optima of sand_studies.json (stability imposed where the
+    problem file imposes it), the main job's 73-variable optimum (results/data/
+    main_job_result.json, the result.json of ``python -m rotornlp.solve problems/xv15.yaml``)
+    and one optimum of each layup family (couplings.json), in that order."""
     out = [("baseline", "baseline", [], None)]
     for ply in PLY_SWEEP_DEG:
         out.append((f"CUS ply {ply:+.0f} deg", "ply_sweep", [], ("ply", ply)))
+    sand = json.loads((HERE / "sand_studies.json").read_text())
+    for name in ("ply_both", "ply_hover", "ply_cruise", "ply_twist_S1"):
+        s = sand[name]
+        out.append((f"sand {name}", "sand", s["overrides"],
+                    ("ply_twist", s["ply_deg"], s.get("twist_deg") if "twist" in name else None)))
+    main_job = HERE / "data" / "main_job_result.json"
+    if main_job.exists():
+        out.append(("main job (73 variables)", "sand", [],
+                    ("dict", json.loads(main_job.read_text())["design"])))
     couplings = json.loads((HERE / "couplings.json").read_text())
     seen = set()
     for s in couplings["studies"]:
@@ -62,25 +76,6 @@ def designs():
             continue
         seen.add(key)
         out.append((f"couplings {s['study']}", "couplings", s["overrides"], ("ply", s["ply_deg"])))
-    sand = json.loads((HERE / "sand_studies.json").read_text())
-    for name in ("ply_hover", "ply_cruise", "ply_twist_S1"):
-        s = sand[name]
-        out.append((f"sand {name}", "sand", s["overrides"],
-                    ("ply_twist", s["ply_deg"], s.get("twist_deg") if "twist" in name else None)))
-    constrained = json.loads((HERE / "stability_constrained.json").read_text())
-    for k, run in enumerate(constrained["runs"]):
-        out.append((f"stability_constrained run {k} ({run['study']})", "stability_constrained",
-                    [], ("dict", run["best_reached"]["design"])))
-    every = json.loads((HERE / "stability_all.json").read_text())
-    for k in ("A", "B"):
-        sc = every[k]["stability_constraint"]
-        for which in ("unconstrained", "best_reached"):
-            if "design" in sc.get(which, {}):
-                spec = ("dict", sc[which]["design"])
-                if any(o[3] == spec for o in out):
-                    continue
-                out.append((f"stability_all {k} {which} (73 variables)", "stability_all", [],
-                            spec))
     return out
 
 
@@ -401,7 +396,7 @@ def compute(out, quick=False, argv=()):
     rendered from the stored JSON); ``--merge``: collect those into whirl_elastic.json."""
     argv = list(argv)
     unknown = [a for a in argv if a.startswith("--") and a not in ("--isolated", "--part",
-                                                                    "--merge")]
+                                                                    "--merge", "--groups")]
     if unknown:
         raise SystemExit(f"make_whirl_elastic.py: unknown options {' '.join(unknown)}")
     path = Path(out) / "whirl_elastic.json"
@@ -422,14 +417,17 @@ def compute(out, quick=False, argv=()):
         part, count = (int(x) for x in argv[argv.index("--part") + 1].split("/")) \
             if "--part" in argv else (0, 1)
         PARTS.mkdir(parents=True, exist_ok=True)
+        groups = (argv[argv.index("--groups") + 1].split(",") if "--groups" in argv
+                  else None)
         for index, (label, group, overrides, spec) in enumerate(todo):
-            if index % count != part or (PARTS / f"{index:02d}.json").exists():
+            if index % count != part or (PARTS / f"{index:02d}.json").exists() or (
+                    groups is not None and group not in groups):
                 continue
             first = group == "baseline"
             print(label, flush=True)
             row = evaluate(label, group, overrides, spec, full_sweep=first, stiff=first)
             (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
-        if count > 1:
+        if count > 1 or groups is not None:
             return
     rows = [json.loads(f.read_text()) for f in sorted(PARTS.glob("*.json"))]
     data = {"designs": rows, "discussion": DISCUSSION, "setup": setup()}
