@@ -80,20 +80,43 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
     Returns a 4x4 SX (order extension, twist, flap, lag; about the reference point).
     """
     pretwist = is_symbolic(pretwist_rate) or float(pretwist_rate) != 0.0
+    x2, x3 = _sx_entries(mesh.x2), _sx_entries(mesh.x3)
+    e_blocks, r_blocks, a_mat, moments = _symbolic_element_integrals(
+        material, mesh, x2, x3, pretwist_rate if pretwist else 0.0, pretwist)
+    e_global, r_global = _assemble_symbolic(mesh, e_blocks, r_blocks)
+    r_c = r_global[:, list(CLASSICAL_INDEX)]
+    a_c = a_mat[list(CLASSICAL_INDEX), list(CLASSICAL_INDEX)]
+    pin_p, pin_q = mesh.pins
+    pinned = [3 * pin_p, 3 * pin_p + 1, 3 * pin_p + 2, 3 * pin_q + 2]
+    free = [i for i in range(mesh.n_dofs) if i not in pinned]
+    e_ff = e_global[free, free]
+    factors = ca.ldl(e_ff)
+    if not pretwist:
+        x_f = ca.ldl_solve(-r_c[free, :], *factors)
+        s_c = a_c + ca.mtimes(r_c[free, :].T, x_f)
+        return 0.5 * (s_c + s_c.T)
+    modes, g_mat = _scaled_modes_and_constraints(mesh, x2, x3, moments)
+    w = _bordered_warping(e_global, r_c, modes, g_mat, free, factors)
+    s_c = a_c + ca.mtimes(r_c.T, w)
+    return 0.5 * (s_c + s_c.T)
+
+
+def _symbolic_element_integrals(material: Material, mesh: SectionMesh, x2, x3, k1,
+                                pretwist: bool):
+    """Per element, the SX sums over its Gauss points of the Gauss-point Function
+    (fe_assembly.gauss_point_function): E blocks (3nen x 3nen), R blocks (3nen x 6), the
+    section A (6x6) and the node moments (nen x 3: ∫N, ∫N y2, ∫N y3)."""
     function = gauss_point_function(mesh.element_type, pretwist, False)
     element, xis, etas, weights, keys = gauss_rule(mesh)
     c_material = material_stiffness(material)
     stiffness = layer_stiffness(mesh, c_material, set(keys))
-    x2, x3 = _sx_entries(mesh.x2), _sx_entries(mesh.x3)
     nen = mesh.elements.shape[1]
     nd = 3 * nen
-    ndof = mesh.n_dofs
     n_el = mesh.n_elements
     e_blocks = [ca.SX(nd, nd) for _ in range(n_el)]
     r_blocks = [ca.SX(nd, 6) for _ in range(n_el)]
     a_mat = ca.SX(6, 6)
     moments = [ca.SX(nen, 3) for _ in range(n_el)]
-    k1 = pretwist_rate if pretwist else 0.0
     for g in range(element.size):
         e = int(element[g])
         conn = [int(v) for v in mesh.elements[e]]
@@ -104,8 +127,16 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
         r_blocks[e] += out[1]
         a_mat += out[2]
         moments[e] += out[4]
+    return e_blocks, r_blocks, a_mat, moments
+
+
+def _assemble_symbolic(mesh: SectionMesh, e_blocks, r_blocks):
+    """Global E (ndof x ndof, sparse SX: the element blocks scattered by one sparse 0/1
+    matrix product) and R (ndof x 6) from the element blocks."""
+    nd = 3 * mesh.elements.shape[1]
+    ndof = mesh.n_dofs
+    n_el = mesh.n_elements
     dofs = element_dofs(mesh)
-    # global E: sum of the element blocks scattered by one sparse (0/1) matrix product
     rows = np.repeat(dofs, nd, axis=1).ravel()
     cols = np.tile(dofs, (1, nd)).ravel()
     pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(ndof, ndof)).tocsc()
@@ -131,18 +162,16 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
     for e in range(n_el):
         for ii in range(nd):
             r_global[int(dofs[e, ii]), :] += r_blocks[e][ii, :]
-    r_c = r_global[:, list(CLASSICAL_INDEX)]
-    a_c = a_mat[list(CLASSICAL_INDEX), list(CLASSICAL_INDEX)]
-    pin_p, pin_q = mesh.pins
-    pinned = [3 * pin_p, 3 * pin_p + 1, 3 * pin_p + 2, 3 * pin_q + 2]
-    free = [i for i in range(ndof) if i not in pinned]
-    e_ff = e_global[free, free]
-    d_fac, lt_fac, perm = ca.ldl(e_ff)
-    if not pretwist:
-        x_f = ca.ldl_solve(-r_c[free, :], d_fac, lt_fac, perm)
-        s_c = a_c + ca.mtimes(r_c[free, :].T, x_f)
-        return 0.5 * (s_c + s_c.T)
-    # bordered system (docstring): rigid-mode amplitudes and VABS constraint multipliers
+    return e_global, r_global
+
+
+def _scaled_modes_and_constraints(mesh: SectionMesh, x2, x3, moments):
+    """The four rigid warping modes T (ndof x 4: translations w1, w2, w3 and the in-plane
+    rotation (0, -y3, y2)) and the VABS constraint matrix G (ndof x 4) from the node moments,
+    scaled so that their Gram block in the bordered system is O(1): the rotation mode by the
+    polar radius of gyration, the constraints also by the area."""
+    ndof = mesh.n_dofs
+    n_el = mesh.n_elements
     modes = ca.SX(ndof, 4)
     g_mat = ca.SX(ndof, 4)
     for a in range(mesh.n_nodes):
@@ -159,8 +188,6 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
             g_mat[3 * node + 2, 2] += m0
             g_mat[3 * node + 1, 3] += -m3
             g_mat[3 * node + 2, 3] += m2
-    # scaling: rotation mode by the polar radius of gyration, constraints by the area, so the
-    # mode/constraint Gram block below is O(1)
     area = ca.sum1(ca.vertcat(*[moments[e][:, 0] for e in range(n_el)]))
     polar = ca.sum1(ca.vertcat(*[ca.dot(moments[e][:, 1], x2[[int(v) for v in mesh.elements[e]]])
                                  + ca.dot(moments[e][:, 2],
@@ -168,12 +195,17 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
                                  for e in range(n_el)]))
     radius = ca.sqrt(polar / area)
     scale = ca.diag(ca.vertcat(1.0, 1.0, 1.0, 1.0 / radius))
-    modes = ca.mtimes(modes, scale)
-    g_mat = ca.mtimes(g_mat, scale) / area
+    return ca.mtimes(modes, scale), ca.mtimes(g_mat, scale) / area
+
+
+def _bordered_warping(e_global, r_c, modes, g_mat, free, factors):
+    """Warping w (ndof x 4) of the bordered system of fe_classical_stiffness (pretwist): the
+    free dofs through the LDL^T ``factors`` of E_ff, the rigid-mode amplitudes c and the
+    constraint multipliers lambda through the 8x8 Schur complement of the border."""
     e_t = ca.mtimes(e_global, modes)
     border = ca.horzcat(e_t[free, :], g_mat[free, :])                     # n_f x 8
     rhs_f = -r_c[free, :]
-    solved = ca.ldl_solve(ca.horzcat(rhs_f, border), d_fac, lt_fac, perm)
+    solved = ca.ldl_solve(ca.horzcat(rhs_f, border), *factors)
     x0, y_border = solved[:, :4], solved[:, 4:]
     # Schur complement [[a_cc, b_cl], [b_cl', c_ll]] of the border; b_cl = T'G - ... is the
     # (invertible) Gram block of the modes and constraints, a_cc = O(k1^2): eliminate through
@@ -190,11 +222,9 @@ def fe_classical_stiffness(material: Material, mesh: SectionMesh, pretwist_rate=
     lam = ca.solve(b_cl - ca.mtimes(a_cc, b_t_inv_c), f_c - ca.mtimes(a_cc, b_t_inv_g))
     c_amp = b_t_inv_g - ca.mtimes(b_t_inv_c, lam)
     x_f = x0 - ca.mtimes(y_border, ca.vertcat(c_amp, lam))
-    w = ca.SX(ndof, 4)
+    w = ca.SX(e_global.size1(), 4)
     w[free, :] = x_f
-    w = w + ca.mtimes(modes, c_amp)
-    s_c = a_c + ca.mtimes(r_c.T, w)
-    return 0.5 * (s_c + s_c.T)
+    return w + ca.mtimes(modes, c_amp)
 
 
 # ---------------------------------------------------------------------------------------------
