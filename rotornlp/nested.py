@@ -389,7 +389,9 @@ class NestedProblem:
         return total[0, :], total[1:, :]
 
     # ---- SLSQP -----------------------------------------------------------------------------
-    def _slsqp_rows(self, g):
+    def slsqp_rows(self, g):
+        """SLSQP's constraint rows of the scaled g: (inequalities >= 0: ubg - g on the
+        upper rows, g - lbg on the lower rows; equalities g - lbg = 0)."""
         return (np.concatenate([self.ubg[self.upper_rows] - g[self.upper_rows],
                                 g[self.lower_rows] - self.lbg[self.lower_rows]]),
                 g[self.eq_rows] - self.lbg[self.eq_rows])
@@ -412,93 +414,33 @@ class NestedProblem:
         t_start = time.perf_counter()
         deadline = None if time_limit is None else t0 + float(time_limit)
         method = self.exact_gradients if strategy == "nested-exact" else self.fd_gradients
-        gradient_cache: dict = {}
-
-        def gradients(d):
-            key = np.asarray(d, dtype=float).tobytes()
-            if key not in gradient_cache:
-                gradient_cache.clear()
-                gradient_cache[key] = method(d)
-            return gradient_cache[key]
-        history: list = []
-        best: dict | None = None
-
-        def check_time():
-            if deadline is not None and time.perf_counter() > deadline:
-                raise _TimeLimit()
-
-        last = [start]
-
-        def evaluate(d):
-            nonlocal best
-            try:
-                p = self.analyze(d)
-            except AnalysisFailure:
-                # a trial step SLSQP proposed has no converged analysis: report it as worse
-                # than the last converged point by 1 (the objective is O(1)) so the line
-                # search backtracks; a gradient there (an accepted step) fails the run
-                self.counts["analysis_failures"] += 1
-                check_time()
-                return _Point(np.asarray(d, dtype=float), last[0].z, last[0].f + 1.0,
-                              last[0].g, math.inf, 0)
-            last[0] = p
-            violation = self.violation(p.g)
-            if violation <= feasibility_tol and (best is None or p.f < best["f"]):
-                best = {"d": p.d.copy(), "f": p.f, "objective": -p.f,
-                        "max_violation": violation, "time_s": time.perf_counter() - t0}
-            check_time()
-            return p
-
-        def gradient(d):
-            check_time()
-            return gradients(d)
-
-        def fun(d):
-            return evaluate(d).f
-
-        def jac(d):
-            return gradient(d)[0]
-
-        def ineq(d):
-            return self._slsqp_rows(evaluate(d).g)[0]
-
-        def ineq_jac(d):
-            jg = gradient(d)[1]
-            return np.vstack([-jg[self.upper_rows], jg[self.lower_rows]])
-
-        def eq(d):
-            return self._slsqp_rows(evaluate(d).g)[1]
-
-        def eq_jac(d):
-            return gradient(d)[1][self.eq_rows]
-
-        def callback(intermediate_result):
-            # SLSQP calls this with the iterate of the new major iteration (cached analysis)
-            p = evaluate(intermediate_result.x)
-            failed = not np.isfinite(p.residual_norm)
-            record = {"iteration": len(history) + 1,
-                      "objective": math.nan if failed else -p.f,
-                      "max_violation": math.nan if failed else self.violation(p.g),
-                      "seconds": time.perf_counter() - t0,
-                      "analyses": self.counts["analyses"] + self.counts["analyses_fd"]}
-            history.append(record)
-            if progress is not None:
-                progress(record["iteration"], record["objective"], record["max_violation"],
-                         record["seconds"])
-
-        constraints = []
-        if self.upper_rows.size + self.lower_rows.size:
-            constraints.append({"type": "ineq", "fun": ineq, "jac": ineq_jac})
-        if self.eq_rows.size:
-            constraints.append({"type": "eq", "fun": eq, "jac": eq_jac})
-        bounds = list(zip(self.lower, self.upper, strict=True))
-        message, slsqp, final_d = "", {}, start.d
+        run = _SlsqpRun(self, start, method, deadline, feasibility_tol, t0, progress)
+        status, message, slsqp, final_d, multipliers = self._minimize(run, maxiter, ftol,
+                                                                       time_limit)
+        t_solve = time.perf_counter()
         try:
-            evaluate(start.d)
-            res = minimize(fun, start.d, jac=jac, method="SLSQP", bounds=bounds,
-                           constraints=constraints,
+            final = self.analyze(final_d)
+        except AnalysisFailure as exc:
+            final_d = run.best_or_start()
+            final = self.analyze(final_d)
+            status, message = "failed", str(exc)
+        timing = {"build_s": self.sand.build_time + self.build_time,
+                  "start_s": t_start - t0, "solve_s": t_solve - t_start}
+        return self._nested_result(strategy, status, message, slsqp, final, multipliers, run,
+                                   timing, t0)
+
+    def _minimize(self, run: _SlsqpRun, maxiter: int, ftol: float, time_limit):
+        """SLSQP on the reduced problem of ``run``: (status, message, the SLSQP summary, the
+        final design, the SLSQP multipliers or None). A time limit or a failed analysis at an
+        accepted step ends the run with the best feasible design so far (else the start)."""
+        bounds = list(zip(self.lower, self.upper, strict=True))
+        message, slsqp, final_d = "", {}, run.start.d
+        try:
+            run.evaluate(run.start.d)
+            res = minimize(run.fun, run.start.d, jac=run.jac, method="SLSQP", bounds=bounds,
+                           constraints=run.constraints(),
                            options={"maxiter": int(maxiter), "ftol": float(ftol)},
-                           callback=callback)
+                           callback=run.callback)
             slsqp = {"status": int(res.status), "message": str(res.message),
                      "success": bool(res.success), "iterations": int(res.nit),
                      "function_evaluations": int(res.nfev),
@@ -512,23 +454,22 @@ class NestedProblem:
             status = "time_limit"
             multipliers = None
             slsqp = {"status": None, "message": "stopped by the time limit", "success": False,
-                     "iterations": len(history)}
-            message = (f"time limit of {time_limit:g} s reached after {len(history)} SLSQP "
+                     "iterations": len(run.history)}
+            message = (f"time limit of {time_limit:g} s reached after {len(run.history)} SLSQP "
                        "iterations; the best feasible design so far is reported, not an optimum")
-            final_d = best["d"] if best is not None else start.d
+            final_d = run.best_or_start()
         except AnalysisFailure as exc:
             status, multipliers = "failed", None
             slsqp = {"status": None, "message": str(exc), "success": False,
-                     "iterations": len(history)}
+                     "iterations": len(run.history)}
             message = str(exc)
-            final_d = best["d"] if best is not None else start.d
-        t_solve = time.perf_counter()
-        try:
-            final = self.analyze(final_d)
-        except AnalysisFailure as exc:
-            final_d = best["d"] if best is not None else start.d
-            final = self.analyze(final_d)
-            status, message = "failed", str(exc)
+            final_d = run.best_or_start()
+        return status, message, slsqp, final_d, multipliers
+
+    def _nested_result(self, strategy, status, message, slsqp, final: _Point, multipliers,
+                       run: _SlsqpRun, timing: dict, t0: float) -> NestedResult:
+        """NestedResult at the final converged point: the full SAND point with reconstructed
+        multipliers, its KKT certificate, design, states and constraint report."""
         w, lam_g, lam_x = self.full_point(final, multipliers)
         kkt = certificate(self.sand, w, lam_g, lam_x, self.lbw, self.ubw)
         kkt["multipliers"] = ("SLSQP constraint multipliers; bound and residual-row multipliers "
@@ -537,16 +478,16 @@ class NestedProblem:
         design = self.sand.numeric_design(w)
         states = {name: w[lo:hi] * self.sand.z_scales[name]
                   for name, (lo, hi) in self.sand.offsets.items()}
+        best = run.best
         if best is not None:
             best = {k: v for k, v in best.items() if k != "f"}
         return NestedResult(
             strategy=strategy, status=status, success=status == "optimal", slsqp=slsqp,
             d=final.d, w=w, lam_g=lam_g, lam_x=lam_x, objective=-final.f, design=design,
             states=states, kkt=kkt, constraints=self.sand.constraint_report(w, lam_g),
-            counts=dict(self.counts), best_feasible=best, message=message, history=history,
-            timing={"build_s": self.sand.build_time + self.build_time,
-                    "start_s": t_start - t0,
-                    "solve_s": t_solve - t_start, "total_s": time.perf_counter() - t0})
+            counts=dict(self.counts), best_feasible=best, message=message,
+            history=run.history,
+            timing={**timing, "total_s": time.perf_counter() - t0})
 
     def full_point(self, point: _Point, multipliers=None):
         """(w, lam_g, lam_x) of the SAND NLP at a converged nested point (module docstring)."""
@@ -583,6 +524,102 @@ class NestedProblem:
 
 BENCH_PROBLEM = "problems/xv15.yaml"
 BENCH_STUDIES = ("ply", "ply_twist", "all")
+
+
+class _SlsqpRun:
+    """The reduced functions SLSQP calls in one nested solve and their bookkeeping: the time
+    limit (checked at every analysis and gradient), the last converged point, the best
+    feasible design (violation <= feasibility_tol) and the per-iteration history."""
+
+    def __init__(self, nested: NestedProblem, start: _Point, gradient_method, deadline,
+                 feasibility_tol: float, t0: float, progress=None):
+        self.nested, self.start = nested, start
+        self.gradient_method = gradient_method
+        self.deadline, self.feasibility_tol, self.t0 = deadline, feasibility_tol, t0
+        self.progress = progress
+        self.history: list = []
+        self.best: dict | None = None
+        self.last = start
+        self._gradient_cache: dict = {}
+
+    def best_or_start(self) -> np.ndarray:
+        return self.best["d"] if self.best is not None else self.start.d
+
+    def check_time(self):
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise _TimeLimit()
+
+    def evaluate(self, d) -> _Point:
+        nested = self.nested
+        try:
+            p = nested.analyze(d)
+        except AnalysisFailure:
+            # a trial step SLSQP proposed has no converged analysis: report it as worse
+            # than the last converged point by 1 (the objective is O(1)) so the line
+            # search backtracks; a gradient there (an accepted step) fails the run
+            nested.counts["analysis_failures"] += 1
+            self.check_time()
+            return _Point(np.asarray(d, dtype=float), self.last.z, self.last.f + 1.0,
+                          self.last.g, math.inf, 0)
+        self.last = p
+        violation = nested.violation(p.g)
+        if violation <= self.feasibility_tol and (self.best is None or p.f < self.best["f"]):
+            self.best = {"d": p.d.copy(), "f": p.f, "objective": -p.f,
+                         "max_violation": violation, "time_s": time.perf_counter() - self.t0}
+        self.check_time()
+        return p
+
+    def gradient(self, d):
+        """(dF/dd, dG/dd) of the strategy, cached for the last design."""
+        self.check_time()
+        key = np.asarray(d, dtype=float).tobytes()
+        if key not in self._gradient_cache:
+            self._gradient_cache.clear()
+            self._gradient_cache[key] = self.gradient_method(d)
+        return self._gradient_cache[key]
+
+    def fun(self, d):
+        return self.evaluate(d).f
+
+    def jac(self, d):
+        return self.gradient(d)[0]
+
+    def ineq(self, d):
+        return self.nested.slsqp_rows(self.evaluate(d).g)[0]
+
+    def ineq_jac(self, d):
+        jg = self.gradient(d)[1]
+        return np.vstack([-jg[self.nested.upper_rows], jg[self.nested.lower_rows]])
+
+    def eq(self, d):
+        return self.nested.slsqp_rows(self.evaluate(d).g)[1]
+
+    def eq_jac(self, d):
+        return self.gradient(d)[1][self.nested.eq_rows]
+
+    def constraints(self) -> list:
+        nested = self.nested
+        out = []
+        if nested.upper_rows.size + nested.lower_rows.size:
+            out.append({"type": "ineq", "fun": self.ineq, "jac": self.ineq_jac})
+        if nested.eq_rows.size:
+            out.append({"type": "eq", "fun": self.eq, "jac": self.eq_jac})
+        return out
+
+    def callback(self, intermediate_result):
+        # SLSQP calls this with the iterate of the new major iteration (cached analysis)
+        nested = self.nested
+        p = self.evaluate(intermediate_result.x)
+        failed = not np.isfinite(p.residual_norm)
+        record = {"iteration": len(self.history) + 1,
+                  "objective": math.nan if failed else -p.f,
+                  "max_violation": math.nan if failed else nested.violation(p.g),
+                  "seconds": time.perf_counter() - self.t0,
+                  "analyses": nested.counts["analyses"] + nested.counts["analyses_fd"]}
+        self.history.append(record)
+        if self.progress is not None:
+            self.progress(record["iteration"], record["objective"], record["max_violation"],
+                          record["seconds"])
 
 
 def _peak_rss_mb() -> float:
