@@ -437,9 +437,13 @@ class StabilityConstraint:
         history = [self._record(0, current, accepted=True, radius=None, rows=[])]
         self._say(f"stability iteration 0: max Re {current.max_real_part:+.5f} 1/s, "
                   f"objective {current.result.objective:.6f}")
-        verdict = self._verdict_at_start(current, history)
-        if verdict is not None:
-            return verdict
+        if self.satisfied(current):
+            return self._finish("optimal", "the optimum is stable" + (
+                " and its frequencies are placed" if self.placement else "") + " (no "
+                "stability row is needed)", current, history, current)
+        if not current.check["stable"] and self._isolated_stable(current):
+            return self._finish("unstable", "whirl flutter below the requirement (not "
+                                "linearized: the whirl model is only checked)", current, history)
         radius, watched, solves, relax = opt.trust_radius, [], 0, 0
         best = None  # the best stable design reached (largest objective)
         cap = np.inf  # smallest rejected trust radius at the current linearization
@@ -533,36 +537,20 @@ class StabilityConstraint:
                                 "before a certified (fixed-point, trust-region-inactive) "
                                 "stable optimum"), current, history, best)
 
-    def _verdict_at_start(self, current: Iterate, history: list) -> dict | None:
-        """The run's result when the starting optimum needs no stability row (stable, and
-        placed) or cannot be helped by one (whirl flutter of the isolated-stable rotor, which
-        is only checked, not linearized); None otherwise."""
-        if self.satisfied(current):
-            return self._finish("optimal", "the optimum is stable" + (
-                " and its frequencies are placed" if self.placement else "") + " (no "
-                "stability row is needed)", current, history, current)
-        if not current.check["stable"] and self._isolated_stable(current):
-            return self._finish("unstable", "whirl flutter below the requirement (not "
-                                "linearized: the whirl model is only checked)", current, history)
-        return None
-
     @staticmethod
     def _unsolved_reason(trial, radius: float, cap: float) -> str:
-        """Why the loop gives up on a linearized re-solve that failed for good: Ipopt failing
-        in every trust region, a local minimum of the largest real part (a larger step was
-        rejected, ``cap`` finite), or rows that the design bounds cannot meet."""
+        """Why the loop gives up after a linearized re-solve failed for good."""
         if trial.status != "infeasible":
-            return (f"Ipopt {trial.return_status} on the linearized problem in "
-                    f"every trust region down to {radius:g}")
-        if np.isfinite(cap):
-            return (f"no step within the trust region {radius:g} meets the linearized "
-                    f"rows even relaxed to a {100 * (1 - RELAXATION[-1]):.0f}% "
-                    "decrease of the largest real part, and the larger step tried "
-                    "increased it: a local minimum of the largest real part above "
-                    "the limit, no stable design reachable from here by this local "
-                    f"method (Ipopt {trial.return_status})")
-        return ("the linearized stability rows cannot be met within the design "
-                f"bounds (trust region {radius:g}, Ipopt {trial.return_status})")
+            return (f"Ipopt {trial.return_status} on the linearized problem in every trust "
+                    f"region down to {radius:g}")
+        if np.isfinite(cap):  # a larger step was tried and rejected
+            return (f"no step within the trust region {radius:g} meets the linearized rows "
+                    f"even relaxed to a {100 * (1 - RELAXATION[-1]):.0f}% decrease of the "
+                    "largest real part, and the larger step tried increased it: a local "
+                    "minimum of the largest real part above the limit, no stable design "
+                    f"reachable from here by this local method (Ipopt {trial.return_status})")
+        return ("the linearized stability rows cannot be met within the design bounds (trust "
+                f"region {radius:g}, Ipopt {trial.return_status})")
 
     def _step(self, trial, center: Iterate, radius: float) -> tuple[float, bool]:
         """(max |w_d - w_d,k|, trust region active): active if some design variable sits on
