@@ -476,19 +476,7 @@ class StabilityConstraint:
                                                 note=f"Ipopt {trial.return_status}: trust "
                                                      "region halved"))
                     continue
-                if trial.status != "infeasible":
-                    reason = (f"Ipopt {trial.return_status} on the linearized problem in "
-                              f"every trust region down to {radius:g}")
-                elif np.isfinite(cap):
-                    reason = (f"no step within the trust region {radius:g} meets the linearized "
-                              f"rows even relaxed to a {100 * (1 - RELAXATION[-1]):.0f}% "
-                              "decrease of the largest real part, and the larger step tried "
-                              "increased it: a local minimum of the largest real part above "
-                              "the limit, no stable design reachable from here by this local "
-                              f"method (Ipopt {trial.return_status})")
-                else:
-                    reason = ("the linearized stability rows cannot be met within the design "
-                              f"bounds (trust region {radius:g}, Ipopt {trial.return_status})")
+                reason = self._unsolved_reason(trial, radius, cap)
                 history.append(self._record(solves, None, False, radius, rows, note=reason))
                 return self._finish("unstable" if best is None and trial.status == "infeasible"
                                     else "not_converged", reason, current, history, best)
@@ -548,6 +536,21 @@ class StabilityConstraint:
                                 "without a stable post-check" if best is None else
                                 "before a certified (fixed-point, trust-region-inactive) "
                                 "stable optimum"), current, history, best)
+
+    @staticmethod
+    def _unsolved_reason(trial, radius: float, cap: float) -> str:
+        """Why the loop gives up after a linearized re-solve failed for good."""
+        if trial.status != "infeasible":
+            return (f"Ipopt {trial.return_status} on the linearized problem in every trust "
+                    f"region down to {radius:g}")
+        if np.isfinite(cap):  # a larger step was tried and rejected
+            return (f"no step within the trust region {radius:g} meets the linearized rows "
+                    f"even relaxed to a {100 * (1 - RELAXATION[-1]):.0f}% decrease of the "
+                    "largest real part, and the larger step tried increased it: a local "
+                    "minimum of the largest real part above the limit, no stable design "
+                    f"reachable from here by this local method (Ipopt {trial.return_status})")
+        return ("the linearized stability rows cannot be met within the design bounds (trust "
+                f"region {radius:g}, Ipopt {trial.return_status})")
 
     def _step(self, trial, center: Iterate, radius: float) -> tuple[float, bool]:
         """(max |w_d - w_d,k|, trust region active): active if some design variable sits on
