@@ -256,6 +256,10 @@ def stability_sweep(out: dict) -> None:
             design = dataclasses.replace(baseline_design(problem),
                                          ply_angle=np.radians(np.array([angle])))
             analysis = solve_analysis(problem, design, model)
+            if not analysis.converged:  # no steady state from the rigid guess: a gap
+                points.append({"ply_deg": float(angle), "converged": False})
+                print(f"sweep {family:9s} {angle:+6.1f} not converged", flush=True)
+                continue
             check = stability_check(problem, design, model, analysis, whirl=False)
             points.append({"ply_deg": float(angle), "objective": float(analysis.objective),
                            "max_real_part": {n: float(check[n]["max_real_part"])
@@ -279,7 +283,9 @@ def sweep_markdown(out: dict) -> list[str]:
              "| family | stable ply angles (deg) | best stable on the grid: ply (deg), "
              "objective | best on the grid: ply (deg), objective, max Re (1/s) |",
              "|---|---|---|---|"]
-    for family, points in sweeps.items():
+    for family, all_points in sweeps.items():
+        points = [p for p in all_points if p.get("converged", True)]
+        gaps = [p["ply_deg"] for p in all_points if not p.get("converged", True)]
         stable = [p for p in points if max(p["max_real_part"].values()) <= 0.0]
         best = max(points, key=lambda p: p["objective"])
         best_stable = max(stable, key=lambda p: p["objective"]) if stable else None
@@ -289,7 +295,9 @@ def sweep_markdown(out: dict) -> list[str]:
             + ("none" if best_stable is None else
                f"{best_stable['ply_deg']:g}, {best_stable['objective']:.5f}")
             + f" | {best['ply_deg']:g}, {best['objective']:.5f}, "
-            f"{max(best['max_real_part'].values()):+.4f} |")
+            f"{max(best['max_real_part'].values()):+.4f}"
+            + (" (no converged steady state at " + ", ".join(f"{a:g}" for a in gaps)
+               + " deg)" if gaps else "") + " |")
     return lines
 
 
@@ -454,7 +462,8 @@ def compute(out: Path = HERE, quick: bool = False, argv=()) -> None:
             "whirl_requirement_kt": whirl_requirement_kt(), "studies": rows}
     data["model"] = model_record(paper_model, MODEL_OVERRIDES)
     add_stability(data)
-    if "--no-sweep" not in argv:
+    out_json.write_text(json.dumps(data, indent=2, default=float) + "\n")  # kept if the
+    if "--no-sweep" not in argv:  # sweep fails
         stability_sweep(data)
     out_json.write_text(json.dumps(data, indent=2, default=float) + "\n")
     print(f"total {total:.0f} s")
