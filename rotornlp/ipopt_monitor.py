@@ -14,18 +14,60 @@ Function, one per SAND NLP and attached to every solver built for it:
   NonIpopt_Exception_Thrown, a "solver failure"); the callback then stops Ipopt at its next
   iteration and the solve raises KeyboardInterrupt.
 
+Outside Ipopt the same holds for CasADi's long operations (graph build, derivatives, the
+nlpsol set-up): a KeyboardInterrupt raised inside their signal check can be lost in CasADi's
+C++ code. :func:`deferred_interrupt` therefore wraps a whole optimization: Ctrl-C only sets a
+flag, :func:`check_interrupt` raises KeyboardInterrupt at the next phase boundary (after the
+graph build, the solver set-up, the starting analysis, each post-check phase), an Ipopt solve
+started with the flag set stops at once, and leaving the block with it set raises.
+
 Cost: one Python call and copies of the iterate per iteration (see rotornlp.bench); nothing
 is evaluated beyond what Ipopt hands over.
 """
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 from collections.abc import Callable
 
 import casadi as ca
 import numpy as np
+
+_PENDING = {"sigint": False}  # a Ctrl-C seen by deferred_interrupt, not yet raised
+
+
+def _defer(signum, frame) -> None:
+    _PENDING["sigint"] = True
+
+
+def check_interrupt() -> None:
+    """KeyboardInterrupt if a Ctrl-C arrived inside :func:`deferred_interrupt` (module
+    docstring); nothing otherwise."""
+    if _PENDING["sigint"]:
+        _PENDING["sigint"] = False
+        raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def deferred_interrupt():
+    """Ctrl-C in the block sets a flag (checked by :func:`check_interrupt` and by
+    :meth:`IpoptMonitor.interruptible`) instead of raising inside CasADi; leaving the block
+    with the flag set raises KeyboardInterrupt. Only in the main thread (elsewhere a no-op);
+    nested blocks keep the outer handler."""
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.getsignal(signal.SIGINT) if main else None
+    if not main or previous is _defer:
+        yield
+        return
+    _PENDING["sigint"] = False
+    signal.signal(signal.SIGINT, _defer)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    check_interrupt()
 
 
 class IpoptMonitor(ca.Callback):
@@ -92,6 +134,7 @@ class IpoptMonitor(ca.Callback):
         self.say, self.stop, self._iteration, self._previous = say, False, 0, None
         if bounds is not None:
             self.bounds = tuple(np.asarray(b, dtype=float).ravel() for b in bounds)
+        check_interrupt()  # a Ctrl-C of the set-up (deferred_interrupt): no solve at all
         main = threading.current_thread() is threading.main_thread()
         previous = signal.getsignal(signal.SIGINT) if main else None
         if main:

@@ -7,6 +7,7 @@ cached model, NLP and baseline analysis (RotorProblem.sand, _baseline_analysis, 
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 
@@ -15,6 +16,7 @@ import numpy as np
 from rotornlp.analysis import blade_summary
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design
 from rotornlp.errors import ProblemError
+from rotornlp.ipopt_monitor import check_interrupt, deferred_interrupt
 from rotornlp.limits import result_warnings
 from rotornlp.model import RotorModel
 from rotornlp.result import Result, section_geometry
@@ -109,6 +111,19 @@ class Optimization:
         reports a line per phase on stderr. Ctrl-C stops Ipopt at its next iteration and
         raises KeyboardInterrupt (no result).
         """
+        # SAND: Ctrl-C at a phase boundary (rotornlp.ipopt_monitor.deferred_interrupt), never
+        # lost inside CasADi's set-up; the nested strategies' Python loops take it at once
+        guard = deferred_interrupt() if strategy == "sand" else contextlib.nullcontext()
+        with guard:
+            return self._optimize(warm_start, start, progress, options, strategy=strategy,
+                                  stability=stability, enforce_stability=enforce_stability,
+                                  time_limit=time_limit)
+
+    def _optimize(self, warm_start: Result | None = None, start=None, progress=False,
+                 options: dict | None = None, *, strategy: str = "sand",
+                 stability: bool = False, enforce_stability: bool | None = None,
+                 time_limit: float | None = None) -> Result:
+        """:meth:`optimize` inside its interrupt guard."""
         problem = self._problem
         enforce, stability_note = _enforcement(problem, strategy, stability,
                                                enforce_stability, time_limit)
@@ -129,6 +144,7 @@ class Optimization:
         sand = self.sand(stability_constraint.rows_needed(problem) if enforce else 0)
         if sand.linear_design_rows:
             sand.set_linear_design_rows()  # no rows left over from an earlier enforcement
+        check_interrupt()
         t_build = time.perf_counter()
         if say:
             say(f"  set-up: {sand.n_w} unknowns; baseline analysis (Newton) for the start")
@@ -141,7 +157,9 @@ class Optimization:
             t_solver = time.perf_counter()
             sand.solver(opts)
             prebuilt = time.perf_counter() - t_solver
+            check_interrupt()
         baseline = self._baseline_analysis(sand=sand if prebuilt else None)
+        check_interrupt()
         opt, how, t_analysis = self._sand_solve(sand, warm_start, start, opts, say, baseline)
         first_timing = opt.timing
         check = None

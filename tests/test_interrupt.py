@@ -148,3 +148,26 @@ def test_report_of_a_real_optimum_matches_its_result(earlier):
     for text in data["warnings"]:
         assert f"- {text}" in report
     assert (earlier / "design.png").stat().st_size > 10_000
+
+
+def test_deferred_interrupt_raises_at_the_next_boundary_only():
+    """Ctrl-C inside deferred_interrupt (the SAND optimization's guard): no exception where
+    it arrives (inside CasADi it could be lost), KeyboardInterrupt at check_interrupt; one
+    arriving after the last check is raised when the block ends; outside, nothing pending."""
+    from rotornlp.ipopt_monitor import check_interrupt, deferred_interrupt
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt), deferred_interrupt():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # the handler runs at the next bytecode boundary
+        reached.append("after the signal")  # deferred: not raised here
+        check_interrupt()
+        reached.append("after the check")  # not reached
+    assert reached == ["after the signal"]
+    with pytest.raises(KeyboardInterrupt), deferred_interrupt():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        reached.append("end of block")
+    assert reached[-1] == "end of block"
+    check_interrupt()  # nothing pending outside the block
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rotornlp.ipopt_monitor import check_interrupt
 from rotornlp.stability.fan import fan_diagram
 from rotornlp.stability.linearize import (
     LinearSystem,
@@ -239,6 +240,7 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
     stable = True
     stable_bare = True
     for name in model.conditions:
+        check_interrupt()  # Ctrl-C deferred by an optimization (rotornlp.ipopt_monitor)
         if progress:
             progress(f"  stability: {name}: collective and cyclic eigenvalues")
         entry = isolated_rotor_modes(model, name, analysis.conditions[name].z, blade_props,
@@ -248,6 +250,7 @@ def stability_check(problem, design=None, model=None, analysis=None, whirl=True,
         stable_bare = stable_bare and bare["max_real_part"] <= limit
         out[name] = entry
     if whirl:
+        check_interrupt()
         if progress:
             progress("  stability: whirl flutter of the proprotor on the wing (airspeed sweep)")
         out["whirl_flutter"] = whirl_flutter_check(problem, blade_props, design, analysis)
