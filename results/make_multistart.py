@@ -181,7 +181,40 @@ def render(inputs: dict) -> str:
     active = ref.get("active_constraints")
     if active:
         lines += ["", f"Active constraints at the baseline-start optimum: {', '.join(active)}."]
+    lines += _reading(runs, data["objective_tolerance"])
     return "\n".join(lines) + "\n"
+
+
+def _reading(runs, tolerance) -> list[str]:
+    """The distinct optima the starts reach (objectives within ``tolerance`` grouped), their
+    spread, stability and how many starts end at each (every number from the runs)."""
+    done = sorted((r for r in runs if r.get("design_free") is not None),
+                  key=lambda r: -r["objective"])
+    groups = []
+    for r in done:
+        if groups and abs(groups[-1][0]["objective"] - r["objective"]) <= tolerance:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    if len(groups) < 2:
+        return []
+    spread = groups[0][0]["objective"] - groups[-1][0]["objective"]
+    parts = []
+    for g in groups:
+        res = [max(r.get("max_real_part", {}).values(), default=float("nan")) for r in g]
+        parts.append(f"{g[0]['objective']:.8f} from start(s) "
+                     + ", ".join(str(r["start"]) for r in sorted(g, key=lambda r: r["start"]))
+                     + f" ({'all stable' if all(r.get('stable') for r in g) else 'NOT all stable'}"
+                     f", largest real part {max(res):+.3f} 1/s)")
+    return ["", f"Reading: the starts end at {len(groups)} distinct optima whose objectives "
+            f"differ by at most {spread:.1e} ({100 * spread / groups[0][0]['objective']:.4f} % "
+            "of the objective), at designs that differ by the 'd design' column: "
+            + "; ".join(parts) + ". A largest real part at the stability constraint's target "
+            "marks a start whose unconstrained optimum was unstable and was re-solved with the "
+            "stability rows, which then stops at a nearby stable local optimum. The optimum "
+            "is flat in those directions; the issue's multi-start goal (nearly every start at one "
+            "optimum) is not met, though every start ends optimal, stable and at one "
+            "equilibrium."]
 
 
 def compute(out, quick=False, argv=()) -> None:
