@@ -14,11 +14,13 @@ Function, one per SAND NLP and attached to every solver built for it:
   NonIpopt_Exception_Thrown, a "solver failure"); the callback then stops Ipopt at its next
   iteration and the solve raises KeyboardInterrupt.
 
-Outside Ipopt the same holds for CasADi's long operations (graph build, derivatives, the
-nlpsol set-up): a KeyboardInterrupt raised inside their signal check can be lost in CasADi's
-C++ code. :func:`deferred_interrupt` therefore wraps a whole optimization: Ctrl-C only sets a
-flag, :func:`check_interrupt` raises KeyboardInterrupt at the next phase boundary (after the
-graph build, the solver set-up, the starting analysis, each post-check phase), an Ipopt solve
+Outside Ipopt, CasADi's long operations (graph build, derivatives, the nlpsol set-up) have
+the same signal check, and a process that inherited SIGINT ignored (a background job of a
+non-interactive shell, as in a CI runner) has no Python handler at all: Ctrl-C in the set-up
+then went unnoticed and the run went on into Ipopt. :func:`deferred_interrupt` therefore
+wraps a whole optimization with its own handler: Ctrl-C only sets a flag,
+:func:`check_interrupt` raises KeyboardInterrupt at the next phase boundary (after the graph
+build, the solver set-up, the starting analysis, each post-check phase), an Ipopt solve
 started with the flag set stops at once, and leaving the block with it set raises.
 
 Cost: one Python call and copies of the iterate per iteration (see rotornlp.bench); nothing

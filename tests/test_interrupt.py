@@ -156,6 +156,7 @@ def test_deferred_interrupt_raises_at_the_next_boundary_only():
     arriving after the last check is raised when the block ends; outside, nothing pending."""
     from rotornlp.ipopt_monitor import check_interrupt, deferred_interrupt
 
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN in a background job of a script
     reached = []
     with pytest.raises(KeyboardInterrupt), deferred_interrupt():
         os.kill(os.getpid(), signal.SIGINT)
@@ -170,4 +171,4 @@ def test_deferred_interrupt_raises_at_the_next_boundary_only():
         reached.append("end of block")
     assert reached[-1] == "end of block"
     check_interrupt()  # nothing pending outside the block
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the handler restored
