@@ -59,15 +59,15 @@ def designs():
     out = [("baseline", "baseline", [], None)]
     for ply in PLY_SWEEP_DEG:
         out.append((f"CUS ply {ply:+.0f} deg", "ply_sweep", [], ("ply", ply)))
-    sand = json.loads((HERE / "sand_studies.json").read_text())
-    for name in ("ply_both", "ply_hover", "ply_cruise", "ply_twist_S1"):
-        s = sand[name]
-        out.append((f"sand {name}", "sand", s["overrides"],
-                    ("ply_twist", s["ply_deg"], s.get("twist_deg") if "twist" in name else None)))
     main_job = HERE / "data" / "main_job_result.json"
     if main_job.exists():
         out.append(("main job (73 variables)", "sand", [],
                     ("dict", json.loads(main_job.read_text())["design"])))
+    sand = json.loads((HERE / "sand_studies.json").read_text())
+    for name in ("ply_twist_S1", "ply_both", "ply_hover", "ply_cruise"):
+        s = sand[name]
+        out.append((f"sand {name}", "sand", s["overrides"],
+                    ("ply_twist", s["ply_deg"], s.get("twist_deg") if "twist" in name else None)))
     couplings = json.loads((HERE / "couplings.json").read_text())
     seen = set()
     for s in couplings["studies"]:
@@ -132,7 +132,9 @@ def evaluate(label, group, overrides, spec, full_sweep=False, stiff=False):
            "sweep": "problem file (100-600 kt, 20 kt, 0.5 kt)" if full_sweep else
            f"{COARSE['v_min_kt']:.0f}-600 kt, {COARSE['step_kt']:.0f} kt, "
            f"{COARSE['tol_kt']:.0f} kt",
-           "seconds": {"rigid": t_rigid, "elastic": t_elastic}}
+           "seconds": {"rigid": t_rigid, "elastic": t_elastic},
+           "structural_damping_ratio": float(problem.constraints.structural_damping_ratio or 0.0),
+           "run": "this run"}
     if stiff:
         stiff_check = elastic_whirl_flutter_check(problem, props, analysis, stiffness_scale=STIFF)
         row["stiff_blade"] = {"stiffness_scale": STIFF,
@@ -184,6 +186,13 @@ def _first(row):
     return row["elastic_sweep"][0]["airspeed_kt"] if row.get("elastic_sweep") else None
 
 
+def _row_damping(row) -> str:
+    """The blade structural damping a row was computed with, and from which run."""
+    ratio = row.get("structural_damping_ratio")
+    text = "none" if not ratio else f"{100 * ratio:g} %"
+    return text if row.get("run", "this run") == "this run" else f"{text} ({row['run']})"
+
+
 def _damping_text(setup) -> str:
     """The blades' structural damping of the run (setup), in words."""
     d = setup.get("structural_damping") or {}
@@ -226,16 +235,19 @@ def render(data):
              f"{base['elastic_boundary_mode']} |", "",
              "## Every design", "",
              f"Requirement {req:.0f} kt. Sweep of each row in the last column.", "",
-             "| design | ply (deg) | rigid (kt) | rigid mode | elastic whirl (kt) | mode | "
-             "elastic boundary (kt) | mode | sweep |", "|---|---|---|---|---|---|---|---|---|"]
+             "| design | blade damping | ply (deg) | rigid (kt) | rigid mode | elastic whirl (kt) "
+             "| mode | elastic boundary (kt) | mode | sweep |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "note" in r:
-            lines.append(f"| {r['label']} | | {_fmt(r.get('rigid_flutter_kt'))} | "
+            lines.append(f"| {r['label']} | {_row_damping(r)} | | "
+                         f"{_fmt(r.get('rigid_flutter_kt'))} | "
                          f"{r.get('rigid_critical_mode')} | {r['note']} | | | | |")
             continue
         ply = ", ".join(f"{p:.1f}" for p in r["ply_deg"][:4]) + (" ..." if len(r["ply_deg"]) > 4
                                                                   else "")
-        lines.append(f"| {r['label']} | {ply} | {_fmt(r['rigid_flutter_kt'])} | "
+        lines.append(f"| {r['label']} | {_row_damping(r)} | {ply} | "
+                     f"{_fmt(r['rigid_flutter_kt'])} | "
                      f"{r['rigid_critical_mode']} | {_fmt(r['elastic_whirl_kt'], 1, _first(r))} | "
                      f"{r['elastic_whirl_mode']} | "
                      f"{_fmt(r['elastic_boundary_kt'], 1, _first(r))} | "
@@ -312,7 +324,8 @@ def discussion(base, rows, setup):
         + " Where the elastic speed is below the rigid one, the difference is the blades' own "
         "dynamics: the in-plane (lag) flexibility couples the hub's fore-aft/yaw motion of the "
         "chord mode with the regressing and advancing lag modes, which a rigid blade cannot do.",
-        f"* Extension-twist coupling (CUS ply sweep): the rigid model gives "
+        f"* Extension-twist coupling (CUS ply sweep; blade damping of its rows: "
+        f"{', '.join(sorted({_row_damping(r) for r in ply}))}): the rigid model gives "
         f"{rigid_span[0]:.1f}-{rigid_span[1]:.1f} kt for every ply angle (it sees the blade "
         "only through mass and twist); the elastic whirl speed spans "
         + (f"{min(whirl):.1f}-{max(whirl):.1f} kt over the ply angles that reach a flutter "
@@ -323,7 +336,9 @@ def discussion(base, rows, setup):
                                       for r in ply if r["elastic_boundary_kt"] is not None
                                       and abs(r["elastic_boundary_kt"] - _first(r)) < 1e-9)
                             or "none") + ".",
-        "* The paper's question for the optima of results/ (elastic model, wing modes): "
+        "* The paper's question for the optima of results/ (elastic model, wing modes; blade "
+        f"damping of their rows: {', '.join(sorted({_row_damping(r) for r in optima})) or '-'}"
+        "): "
         + (f"below {req:g} kt: {', '.join(below)}" if below else
            f"none is below {req:g} kt, so keeping the requirement costs nothing for them (as a "
            "constraint it would be inactive)")
@@ -430,7 +445,12 @@ def compute(out, quick=False, argv=()):
         if count > 1 or groups is not None:
             return
     rows = [json.loads(f.read_text()) for f in sorted(PARTS.glob("*.json"))]
-    data = {"designs": rows, "discussion": DISCUSSION, "setup": setup()}
+    current = setup()
+    for row in rows:  # a part written before rows carried their damping: this run's
+        row.setdefault("structural_damping_ratio",
+                       current["structural_damping"]["damping_ratio"])
+        row.setdefault("run", "this run")
+    data = {"designs": rows, "discussion": DISCUSSION, "setup": current}
     path.write_text(json.dumps(data, indent=1))
     plot(data, Path(out) / "whirl_elastic.png")
 
