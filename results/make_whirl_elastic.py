@@ -226,9 +226,9 @@ def render(data):
              f"~{prediction['flutter_speed_kt']:g} | {prediction['critical_mode']} |",
              f"| rigid blade (RAPID class) | {_fmt(base['rigid_flutter_kt'])} | "
              f"{base['rigid_critical_mode']} |",
-             f"| elastic, stiff blade (EI, GJ x {base['stiff_blade']['stiffness_scale']:.0e}) | "
-             f"{_fmt(base['stiff_blade']['boundary_kt'])} | "
-             f"{base['stiff_blade']['boundary_mode']} |",
+             *([f"| elastic, stiff blade (EI, GJ x {base['stiff_blade']['stiffness_scale']:.0e})"
+                f" | {_fmt(base['stiff_blade']['boundary_kt'])} | "
+                f"{base['stiff_blade']['boundary_mode']} |"] if "stiff_blade" in base else []),
              f"| elastic, whirl (wing modes) | {_fmt(base['elastic_whirl_kt'])} | "
              f"{base['elastic_whirl_mode']} |",
              f"| elastic, stability boundary (any mode) | {_fmt(base['elastic_boundary_kt'])} | "
@@ -291,8 +291,7 @@ def discussion(base, rows, setup):
     req = base["requirement_kt"]
     prediction = setup["design_stage_prediction"]["flutter_speed_kt"]
     damped = bool((setup.get("structural_damping") or {}).get("damping_ratio"))
-    stiff = base["stiff_blade"]
-    diff = 100 * (stiff["boundary_kt"] - base["rigid_flutter_kt"]) / base["rigid_flutter_kt"]
+    stiff = base.get("stiff_blade")
     ply = [r for r in rows if r["group"] == "ply_sweep" and "note" not in r]
     rigid_span = (min(r["rigid_flutter_kt"] for r in ply), max(r["rigid_flutter_kt"] for r in ply))
     whirl = [r["elastic_whirl_kt"] for r in ply if r["elastic_whirl_kt"] is not None]
@@ -304,14 +303,20 @@ def discussion(base, rows, setup):
     relation = ("below" if base_whirl is not None and base_whirl < base["rigid_flutter_kt"]
                 else "above")
     iso = base.get("isolated_rotor")
-    lines = [
-        "## Reading", "",
-        f"* Stiff-blade limit: with EI, GJ, EA x {stiff['stiffness_scale']:.0e} the elastic model "
-        f"flutters at {stiff['boundary_kt']:.1f} kt ({stiff['boundary_mode']}) against the "
-        f"rigid model's {base['rigid_flutter_kt']:.1f} kt ({base['rigid_critical_mode']}), "
-        f"{diff:+.1f} %: the two formulations agree; what remains is their aerodynamics "
-        "(Peters-He dynamic inflow vs frozen uniform momentum inflow, non-circulatory terms, "
-        "quadrature, precone; tests/test_whirl_elastic.py).",
+    lines = ["## Reading", ""]
+    if stiff:
+        diff = 100 * (stiff["boundary_kt"] - base["rigid_flutter_kt"]) / base["rigid_flutter_kt"]
+        lines.append(
+            f"* Stiff-blade limit: with EI, GJ, EA x {stiff['stiffness_scale']:.0e} the elastic "
+            f"model flutters at {stiff['boundary_kt']:.1f} kt ({stiff['boundary_mode']}) against "
+            f"the rigid model's {base['rigid_flutter_kt']:.1f} kt "
+            f"({base['rigid_critical_mode']}), {diff:+.1f} %: the two formulations agree; what "
+            "remains is their aerodynamics (Peters-He dynamic inflow vs frozen uniform momentum "
+            "inflow, non-circulatory terms, quadrature, precone; tests/test_whirl_elastic.py).")
+    else:
+        lines.append("* Stiff-blade limit: not computed in this run (`--no-stiff`); the limit "
+                     "test is tests/test_whirl_elastic.py.")
+    lines += [
         f"* Elastic baseline ({_damping_text(setup)}): the wing modes go unstable at "
         f"{_fmt(base_whirl)} kt ({base['elastic_whirl_mode']}), {relation} the rigid-blade "
         f"{base['rigid_flutter_kt']:.0f} kt, beside the design-stage ~{prediction:g} kt "
@@ -411,7 +416,8 @@ def compute(out, quick=False, argv=()):
     rendered from the stored JSON); ``--merge``: collect those into whirl_elastic.json."""
     argv = list(argv)
     unknown = [a for a in argv if a.startswith("--") and a not in ("--isolated", "--part",
-                                                                    "--merge", "--groups")]
+                                                                    "--merge", "--groups",
+                                                                    "--no-stiff")]
     if unknown:
         raise SystemExit(f"make_whirl_elastic.py: unknown options {' '.join(unknown)}")
     path = Path(out) / "whirl_elastic.json"
@@ -440,7 +446,8 @@ def compute(out, quick=False, argv=()):
                 continue
             first = group == "baseline"
             print(label, flush=True)
-            row = evaluate(label, group, overrides, spec, full_sweep=first, stiff=first)
+            row = evaluate(label, group, overrides, spec, full_sweep=first,
+                           stiff=first and "--no-stiff" not in argv)
             (PARTS / f"{index:02d}.json").write_text(json.dumps(row, indent=1))
         if count > 1 or groups is not None:
             return
