@@ -289,7 +289,7 @@ class ElasticWhirlModel:
         new = dataclasses.replace(op, airspeed=float(airspeed), thrust=float(thrust),
                                   ct_sigma=float(ct_sigma))
         return ConditionModel(g, self.cm.airfoil, new, inflow_states=self.cm.inflow_states,
-                              gauss_points=self.cm.gauss_points)
+                              gauss_points=self.cm.gauss_points, tip_loss=self.cm.tip_loss)
 
     # ---- the coupled system -------------------------------------------------------------
     def _wing(self):
@@ -487,24 +487,24 @@ def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = Tr
     constraints.stability.structural_damping where rotornlp has it); None keeps the
     design's."""
     from rotornlp.aero.atmosphere import standard_atmosphere
-    from rotornlp.model import GAUSS_POINTS, rotor_geometry
-    from rotornlp.rotor import Airfoil, BladeStructure
+    from rotornlp.model import GAUSS_POINTS, rotor_airfoil, rotor_geometry
+    from rotornlp.rotor import BladeStructure
 
     data = data if data is not None else problem.whirl_flutter
     if data is None:
         raise ValueError("the problem has no whirl_flutter block")
     atm = standard_atmosphere(data.altitude)
-    a = problem.airfoil
     speed, thrust = ca.SX.sym("airspeed"), ca.SX.sym("thrust")
     operating = Operating(
         name="whirl", omega=data.rpm * 2 * np.pi / 60, airspeed=speed,
         density=atm.density if aerodynamics else 1e-9 * atm.density,
         sound_speed=atm.speed_of_sound, trim="thrust" if aerodynamics else "collective",
         thrust=thrust, collective=None if aerodynamics else 0.3)
-    cm = ConditionModel(rotor_geometry(problem), Airfoil(a.lift_slope, a.cd0, a.compressibility,
-                                                         a.mach_cap), operating,
+    # the steady state's own section aerodynamics (airfoil.model and its data) and tip loss
+    cm = ConditionModel(rotor_geometry(problem), rotor_airfoil(problem), operating,
                         inflow_states=problem.inflow.radial_states,
-                        gauss_points=gauss_points or GAUSS_POINTS)
+                        gauss_points=gauss_points or GAUSS_POINTS,
+                        tip_loss=problem.inflow.tip_loss)
     s = blade_props.structure
     changes = {"twist": np.asarray(ca.DM(s.twist)).ravel(),
                "compliances": [ca.DM(c) / stiffness_scale for c in s.compliances],
@@ -529,6 +529,9 @@ class FlutterResult:
     critical_mode: str | None
     sweep: list
     modes_at_flutter: list = field(default_factory=list)
+    #: the first swept airspeed (kt) at which the rotor cannot be trimmed to the scheduled
+    #: thrust (the sweep ends there; None: trimmed over the whole sweep)
+    trim_limit_kt: float | None = None
 
 
 def growth(model: ElasticWhirlModel, airspeed_kt, thrust_of_airspeed, z0=None,
@@ -559,13 +562,22 @@ def flutter_speed(model: ElasticWhirlModel, thrust_of_airspeed, v_min_kt=100.0,
     e.g. the regressive lag mode without structural damping, is the 'any' boundary).
     Returns {criterion: FlutterResult}; the sweep rows are (V_kt, growth, mode name).
     z_start: the first trim's starting point (e.g. a converged state of another condition,
-    same layout); default the momentum guess."""
+    same layout); default the momentum guess. A swept speed at which the trim does not
+    converge (the rotor cannot produce the scheduled thrust) ends the sweep there: the
+    results' ``trim_limit_kt`` (an error at the first speed)."""
     speeds = np.arange(v_min_kt, v_max_kt + 1e-9, step_kt)
     sweeps = {c: [] for c in criteria}
     results, states = {}, {}
     z = None if z_start is None else np.asarray(z_start, dtype=float)
+    trim_limit = None
     for k, v in enumerate(speeds):
-        values, mode_list, z = growth(model, v, thrust_of_airspeed, z)
+        try:
+            values, mode_list, z = growth(model, v, thrust_of_airspeed, z)
+        except RuntimeError:  # no trim at this speed (e.g. drag rise): the sweep ends here
+            if k == 0:
+                raise
+            trim_limit = float(v)
+            break
         states[float(v)] = z
         for c in criteria:
             if c in results:
@@ -592,6 +604,7 @@ def flutter_speed(model: ElasticWhirlModel, thrust_of_airspeed, v_min_kt=100.0,
             break
     for c in criteria:
         results.setdefault(c, FlutterResult(None, None, sweeps[c]))
+        results[c].trim_limit_kt = trim_limit
     return results
 
 
@@ -631,11 +644,15 @@ def elastic_whirl_flutter_check(problem, blade_props, analysis, data=None,
                             z_start=_start_state(problem, analysis))
     speed = results["any"].flutter_speed_kt
     whirl = results["wing"].flutter_speed_kt
+    trim_limit = results["any"].trim_limit_kt
+    # stable: no boundary below the requirement, and (without a boundary) trimmed up to it
+    stable = (speed >= data.requirement_kt if speed is not None else
+              trim_limit is None or trim_limit > data.requirement_kt)
     return {
         "flutter_speed_kt": speed, "critical_mode": results["any"].critical_mode,
         "whirl_flutter_speed_kt": whirl, "whirl_critical_mode": results["wing"].critical_mode,
-        "requirement_kt": data.requirement_kt,
-        "stable": bool(speed is None or speed >= data.requirement_kt),
+        "requirement_kt": data.requirement_kt, "trim_limit_kt": trim_limit,
+        "stable": bool(stable),
         "sweep": [{"airspeed_kt": v, "max_real_part": g, "mode": name}
                   for v, g, name in results["any"].sweep],
         "sweep_wing_modes": [{"airspeed_kt": v, "max_real_part": g, "mode": name}
