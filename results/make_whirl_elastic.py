@@ -261,7 +261,7 @@ def render(data):
     for r in rows:
         if "note" in r:
             lines.append(f"| {r['label']} | {_row_damping(r)} | | "
-                         f"{_fmt(r.get('rigid_flutter_kt'))} | "
+                         f"{_fmt(r['rigid_flutter_kt']) if 'rigid_flutter_kt' in r else '-'} | "
                          f"{r.get('rigid_critical_mode')} | {r['note']} | | | | |")
             continue
         ply = ", ".join(f"{p:.1f}" for p in r["ply_deg"][:4]) + (" ..." if len(r["ply_deg"]) > 4
@@ -308,7 +308,8 @@ def discussion(base, rows, setup):
     """The reading of the numbers (every number from the JSON rows)."""
 
     def _fmt(v, digits=1, first=None):
-        return _format_speed(v, digits, first, setup["sweep_max_kt"])
+        return _format_speed(v, digits, first, setup["sweep_max_kt"],
+                             _limit(base, setup["sweep_max_kt"]))
 
     req = base["requirement_kt"]
     prediction = setup["design_stage_prediction"]["flutter_speed_kt"]
@@ -339,11 +340,15 @@ def discussion(base, rows, setup):
         lines.append("* Stiff-blade limit: not computed in this run (`--no-stiff`); the limit "
                      "test is tests/test_whirl_elastic.py.")
     lines += [
-        f"* Elastic baseline ({_damping_text(setup)}): the wing modes go unstable at "
-        f"{_fmt(base_whirl)} kt ({base['elastic_whirl_mode']}), {relation} the rigid-blade "
-        f"{base['rigid_flutter_kt']:.0f} kt, beside the design-stage ~{prediction:g} kt "
+        f"* Elastic baseline ({_damping_text(setup)}): "
+        + (f"the wing modes go unstable at {_fmt(base_whirl)} kt ({base['elastic_whirl_mode']}), "
+           f"{relation} the rigid-blade {base['rigid_flutter_kt']:.0f} kt"
+           if base_whirl is not None else
+           f"no mode goes unstable over the sweep (elastic whirl: {_fmt(base_whirl)} kt); the "
+           f"rigid-blade model flutters at {base['rigid_flutter_kt']:.0f} kt")
+        + f", beside the design-stage ~{prediction:g} kt "
         f"(critical mode {setup['design_stage_prediction']['critical_mode']}); the first "
-        f"instability of any mode is at {_fmt(base['elastic_boundary_kt'])} kt "
+        f"instability of any mode: {_fmt(base['elastic_boundary_kt'])} kt "
         f"({base['elastic_boundary_mode']})."
         + (f" The rotor alone at that speed has Re = {iso['cyclic']['max_real_part']:+.3f} 1/s "
            f"in its cyclic {iso['cyclic']['type']} mode "
@@ -374,8 +379,8 @@ def discussion(base, rows, setup):
         "status unstable), not yet a linearized row of the sequential stability constraint"
         + (f"; the cost of keeping {req:g} kt for the designs below it is not computed here."
            if below else ".")
-        + (" Not evaluated (the sea-level whirl trim did not converge along the sweep): "
-           + ", ".join(not_run) + "." if not_run else ""),
+        + (" Not evaluated: " + "; ".join(f"{r['label']} ({r['note']})" for r in rows
+                                           if "note" in r) + "." if not_run else ""),
         "* The 'wing modes' criterion names each mode by the larger kinetic-energy share "
         "(wing with the rotor, or the blades relative to the shaft); strongly coupled modes "
         "can change name along the sweep, so that column is a label on the same eigenvalues, "
