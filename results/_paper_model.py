@@ -14,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rotornlp.paper_model import PROBLEM_OVERRIDES
+from rotornlp.problem import load_problem as _load_problem
 
 HERE = Path(__file__).resolve().parent
 PAPER_MODEL_DIR = HERE / "paper_model"
@@ -50,3 +51,21 @@ def model_name(record) -> str:
     paper's model: the JSON stored before issue 13)."""
     block = record.get("model") if isinstance(record, dict) else None
     return block["name"] if isinstance(block, dict) and "name" in block else "paper_model"
+
+
+class StudyModel:
+    """The model every run of a study script uses: ``overrides`` (the paper's model after
+    ``use_paper_model(True)``, none for the new default) before each run's own overrides in
+    ``load_problem``. A script keeps one at module level: ``MODEL = StudyModel()``,
+    ``MODEL_OVERRIDES = MODEL.overrides`` (the same list), ``load_problem =
+    MODEL.load_problem``."""
+
+    def __init__(self):
+        self.overrides: list[str] = []
+
+    def use_paper_model(self, paper_model: bool) -> None:
+        self.overrides[:] = PAPER_MODEL_OVERRIDES if paper_model else []
+
+    def load_problem(self, source, overrides=()):
+        """rotornlp.problem.load_problem with the study's model overrides first."""
+        return _load_problem(source, [*self.overrides, *overrides])

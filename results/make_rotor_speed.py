@@ -36,23 +36,20 @@ import numpy as np
 from rotornlp.analysis import solve_analysis
 from rotornlp.kkt import within
 from rotornlp.nlp import SandProblem
-from rotornlp.problem import load_problem as _load_problem
 from rotornlp.problem import read_document
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _paper_model import (  # noqa: E402
     FIXED_BOX_OVERRIDES,
     PAPER_MODEL_OVERRIDES,
+    StudyModel,
     model_record,
     split_paper_model,
 )
 
-MODEL_OVERRIDES: list[str] = []  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES
-
-
-def load_problem(source, overrides=()):
-    """rotornlp.problem.load_problem with MODEL_OVERRIDES first (the study's own win)."""
-    return _load_problem(source, [*MODEL_OVERRIDES, *overrides])
+MODEL = StudyModel()  # compute(argv=["--paper-model"]): PAPER_MODEL_OVERRIDES first
+MODEL_OVERRIDES = MODEL.overrides
+load_problem = MODEL.load_problem
 
 
 HERE = Path(__file__).resolve().parent
