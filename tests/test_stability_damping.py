@@ -8,8 +8,10 @@ References:
   w_n gets lambda = -mu w_n^2 / 2 +- i w_n sqrt(1 - (mu w_n / 2)^2), zeta_n = mu w_n / 2.
   The discrete intrinsic beam without rotation or preload is such a system, so the relation
   holds to round-off for every discrete mode.
-* results/stability.json (written by results/make_stability.py before the damping input
-  existed): the baseline's undamped eigenvalues, which damping_ratio: 0 must reproduce.
+* tests/data/undamped_baseline_stability.json: the baseline block of results/stability.json
+  as results/make_stability.py wrote it before the damping input existed (frozen there when
+  results/stability.json was regenerated with the damping): the baseline's undamped
+  eigenvalues, which damping_ratio: 0 must reproduce.
 """
 
 from __future__ import annotations
@@ -81,7 +83,8 @@ def baseline_checks():
 
 def test_zero_damping_reproduces_the_undamped_eigenvalues(baseline_checks):
     _, _, bare = baseline_checks
-    reference = json.loads((ROOT / "results" / "stability.json").read_text())
+    reference = json.loads((ROOT / "tests" / "data" / "undamped_baseline_stability.json")
+                           .read_text())
     reference = reference["baseline"]["stability"]
     for condition in ("hover", "cruise"):
         for system in ("collective", "cyclic"):
