@@ -54,17 +54,14 @@ def model_name(record) -> str:
 
 
 class StudyModel:
-    """The model every run of a study script uses: ``overrides`` (the paper's model after
-    ``use_paper_model(True)``, none for the new default) before each run's own overrides in
-    ``load_problem``. A script keeps one at module level: ``MODEL = StudyModel()``,
+    """The model every run of a study script uses: ``overrides`` (the script's compute sets
+    them in place: PAPER_MODEL_OVERRIDES for ``--paper-model``, else none) before each run's
+    own overrides in ``load_problem``. A script keeps one at module level: ``MODEL = StudyModel()``,
     ``MODEL_OVERRIDES = MODEL.overrides`` (the same list), ``load_problem =
     MODEL.load_problem``."""
 
     def __init__(self):
         self.overrides: list[str] = []
-
-    def use_paper_model(self, paper_model: bool) -> None:
-        self.overrides[:] = PAPER_MODEL_OVERRIDES if paper_model else []
 
     def load_problem(self, source, overrides=()):
         """rotornlp.problem.load_problem with the study's model overrides first."""
