@@ -325,8 +325,8 @@ def bench_fe_section() -> dict:
 def bench_stability_gradient() -> dict:
     """Eigenvalue design gradient (hover cyclic, XV-15 ply-only): explicit symbolic pencils
     vs the bilinear form of the stability constraint. See
-    rotornlp.stability.constraint.benchmark_gradient."""
-    from rotornlp.stability.constraint import benchmark_gradient as run
+    rotornlp.stability.multiblade.benchmark_gradient."""
+    from rotornlp.stability.multiblade import benchmark_gradient as run
 
     return run()
 

@@ -561,4 +561,5 @@ def whirl_flutter(root: Node) -> WhirlFlutter | None:
         nacelle_cg_aft_of_ea=py.number("nacelle_cg_aft_of_ea_m"),
         hub_ahead_of_ea=py.number("hub_ahead_of_ea_m"),
         semispan=semispan, modes=tuple(modes),
-        elastic_blades=bool(wf.boolean("elastic_blades")))
+        elastic_blades=bool(wf.boolean("elastic_blades") or wf.boolean("elastic_constraint")),
+        elastic_constraint=bool(wf.boolean("elastic_constraint")))

@@ -272,6 +272,9 @@ class WhirlFlutter:
     semispan: float
     modes: tuple[WingMode, ...]
     elastic_blades: bool = False  # also the elastic-blade post-check (stability.whirl_elastic)
+    #: the elastic-blade modes at the requirement airspeed as linearized rows of the sequential
+    #: stability constraint (stability.whirl_constraint; with constraints.stability.enforce)
+    elastic_constraint: bool = False
 
     @property
     def omega(self) -> float:

@@ -166,6 +166,11 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
                   f" ({elastic['critical_mode']}), whirl flutter of the wing modes "
                   f"{kt(elastic['whirl_flutter_speed_kt'])} ({elastic['whirl_critical_mode']}); "
                   f"requirement {'met' if elastic['stable'] else 'NOT met'}."]
+    rows = stability.get("whirl_elastic")  # the linearized elastic whirl rows (issue 18)
+    if rows:
+        lines += ["", f"Elastic-blade modes at the requirement airspeed {rows['airspeed_kt']:g} "
+                  f"kt (rows of the stability constraint): largest real part "
+                  f"{rows['max_real_part']:+.5f} 1/s ({rows['critical_mode']})."]
     lines += placement_lines(stability.get("frequency_placement"))
     block = result.get("stability_constraint")
     if block:

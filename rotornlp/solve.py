@@ -216,6 +216,15 @@ def _summary(result: dict, out: Path) -> None:
                     if isinstance(stability.get(n), dict))
         print(f"  stability: {'stable' if stability['stable'] else 'UNSTABLE'} (largest real "
               f"part {worst:+.5f} 1/s, limit {stability['max_real_part_limit']:g})")
+        for key, label in (("whirl_flutter", "whirl flutter (rigid blades)"),
+                           ("whirl_flutter_elastic", "whirl flutter (elastic blades)")):
+            whirl = stability.get(key)
+            if isinstance(whirl, dict) and whirl.get("requirement_kt") is not None:
+                speed = whirl.get("flutter_speed_kt")
+                print(f"  {label}: " + ("none in the sweep" if speed is None else
+                                        f"{speed:.1f} kt") +
+                      f", requirement {whirl['requirement_kt']:g} kt "
+                      f"{'met' if whirl['stable'] else 'NOT met'}")
     elif stability is not None:
         print(f"  stability: {stability}")
     eq = result.get("equilibrium")

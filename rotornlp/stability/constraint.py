@@ -93,13 +93,12 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from rotornlp.analysis import solve_analysis
-from rotornlp.blade import baseline_design, design_with_free, free_vector, ply_angle_deg
-from rotornlp.stability import stability_check
+from rotornlp.blade import design_with_free, free_vector, ply_angle_deg
+from rotornlp.stability import stability_check, whirl_constraint
 from rotornlp.stability.linearize import EigenvalueGradient, collective_bilinear
 from rotornlp.stability.multiblade import cyclic_bilinear
 
@@ -155,11 +154,15 @@ class Iterate:
     analysis: object
     check: dict
     systems: dict  # (condition, system) -> (LinearSystem, modes with shapes)
+    #: steady states of systems that are not the analysis's conditions (the elastic whirl
+    #: trim at the requirement airspeed, rotornlp.stability.whirl_constraint)
+    states: dict = field(default_factory=dict)
 
     @property
     def max_real_part(self) -> float:
         """Largest real part of every finite eigenvalue of the isolated-rotor systems (the
-        listed modes and the ones above the listing limit: the post-check's verdict)."""
+        listed modes and the ones above the listing limit: the post-check's verdict) and, with
+        the elastic whirl rows, of the coupled modes at the requirement airspeed."""
         listed = max(entry[1]["real"] for entry in self.all_modes())
         spectrum = [self.check[name]["max_real_part"] for name in {k[0] for k in self.systems}]
         return max([listed] + spectrum)
@@ -222,6 +225,9 @@ class StabilityConstraint:
         fp = self.problem.constraints.frequency_placement
         self.placement = fp if fp is not None and fp.enforce else None
         self._placement_shapes = {}  # (condition, spec) -> shape at the last accepted design
+        self.whirl_rows = whirl_constraint.ElasticWhirlRows(
+            self.problem, self.model, self.sand.base) if whirl_constraint.wanted(
+            self.problem) else None
 
     # ---- frequency placement -------------------------------------------------------------
     def placed_modes(self, iterate: Iterate, remember: bool = False) -> list[dict]:
@@ -328,11 +334,34 @@ class StabilityConstraint:
                                       initial_states=result.states)
         if not analysis.converged:
             raise RuntimeError("the re-analysis of the SAND optimum did not converge")
-        systems = {}
+        systems, states = {}, {}
         check = stability_check(self.problem, result.design, self.model, analysis,
                                 whirl=self.options.whirl, systems=systems,
-                                progress=self.progress, undamped=undamped)
-        return Iterate(result, analysis, check, systems)
+                                progress=self.progress, undamped=undamped,
+                                whirl_elastic=False if self.whirl_rows else None)
+        if self.whirl_rows is not None:  # the coupled modes at the requirement airspeed
+            self._say("  stability: elastic blades on the wing at the requirement airspeed")
+            key = whirl_constraint.KEY
+            system, modes, states[key[0]], check[key[0]] = self.whirl_rows.evaluate(
+                result.design, analysis)
+            systems[key] = (system, modes)
+            check["stable"] = bool(check["stable"] and check[key[0]]["stable"])
+        return Iterate(result, analysis, check, systems, states)
+
+    def verdict(self, iterate: Iterate) -> str | None:
+        """With the elastic whirl rows: the full airspeed sweep of a design whose rows are met
+        (stored as check["whirl_flutter_elastic"]); the reason it fails, or None."""
+        if self.whirl_rows is None:
+            return None
+        self._say("  stability: elastic whirl flutter sweep of the constrained design")
+        sweep = self.whirl_rows.verdict(iterate.result.design, iterate.analysis)
+        iterate.check["whirl_flutter_elastic"] = sweep
+        if sweep["stable"]:
+            return None
+        iterate.check["stable"] = False
+        return (f"the elastic whirl rows are met at {sweep['requirement_kt']:g} kt, but the "
+                f"sweep finds {sweep['critical_mode']} unstable from "
+                f"{sweep['flutter_speed_kt']} kt (trim limit {sweep['trim_limit_kt']})")
 
     def _structure(self, free_values):
         design = design_with_free(self.problem, self.sand.base, free_values)
@@ -340,6 +369,8 @@ class StabilityConstraint:
 
     def gradient_function(self, key) -> EigenvalueGradient:
         """The (cached) eigenvalue gradient of one (condition, system)."""
+        if key == whirl_constraint.KEY:
+            return self.whirl_rows.gradient()
         if key not in self._gradients:
             name, system = key
             cm = self.model.conditions[name]
@@ -359,7 +390,8 @@ class StabilityConstraint:
         rows = []
         for key, mode_list in by_key.items():
             system = iterate.systems[key][0]
-            z = iterate.analysis.conditions[key[0]].z
+            z = iterate.states[key[0]] if key[0] in iterate.states else \
+                iterate.analysis.conditions[key[0]].z
             targets = [complex(m["real"], m["imag"]) for m in mode_list]
             values = self.gradient_function(key).evaluate(system, targets, z, d_k)
             for mode, (lam, grad, consistency) in zip(mode_list, values, strict=True):
@@ -612,7 +644,7 @@ class StabilityConstraint:
 
     def _isolated_stable(self, iterate: Iterate) -> bool:
         return all(iterate.check[name]["max_real_part"] <= self.limit
-                   for name in self.model.conditions)
+                   for name in {key[0] for key in iterate.systems})  # every linearized one
 
     def _record(self, k, iterate, accepted, radius, rows, note=None, predicted=None,
                 previous=None) -> dict:
@@ -666,6 +698,9 @@ class StabilityConstraint:
         the iteration limit, a shrunk trust region or an Ipopt failure; ``best`` = the best
         stable design reached, or None) or "unstable" (no stable design reachable: evidence
         in ``reason``)."""
+        failed = self.verdict(iterate) if status == "optimal" else None
+        if failed:
+            status, reason = "unstable", failed
         self._say(f"stability: {status} ({reason})")
         out = {"status": status, "reason": reason, "iterate": iterate, "history": history,
                "best_stable": best, "options": self.options.as_dict(),
@@ -722,6 +757,7 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
     method = StabilityConstraint(sand, options, progress)
     first = method.evaluate(result, undamped=True)
     if not enforce or method.satisfied(first):
+        method.verdict(first)
         return result, {"stable": bool(first.check["stable"]), "stability": first.check,
                         "stability_constraint": None, "seconds": time.perf_counter() - t0}
     run = method.run(result, first)
@@ -749,50 +785,3 @@ def post_check(sand, result, enforce: bool = False, options: Options | None = No
         block["frequency_placement"] = run["frequency_placement"]
     return final.result, {"stable": bool(final.check["stable"]), "stability": final.check,
                           "stability_constraint": block, "seconds": time.perf_counter() - t0}
-
-
-def benchmark_gradient() -> dict:
-    """Design gradient of the least-damped hover cyclic eigenvalue of the XV-15 ply-only
-    baseline: explicit symbolic pencils (linearize.eigenvalue_sensitivity: cyclic_matrices on
-    a symbolic state and design, Jacobians of w^H (lam A + B) v) against the bilinear form
-    (EigenvalueGradient: directional derivatives, reverse AD), first call (with its Function
-    build) and a second call (evaluation only), and the agreement of the two gradients."""
-    from rotornlp.model import RotorModel
-    from rotornlp.problem import load_problem
-    from rotornlp.stability import cyclic_matrices, cyclic_system, eigenvalue_sensitivity, modes
-
-    problem = load_problem(Path(__file__).resolve().parents[2] / "problems" / "xv15.yaml",
-                           ["design.study=ply"])
-    model = RotorModel(problem)
-    base = baseline_design(problem)
-    analysis = solve_analysis(problem, base, model)
-    props = model.blade.properties(base)
-    cm = model.conditions["hover"]
-    z = analysis.conditions["hover"].z
-    system = cyclic_system(cm, z, props.structure, float(props.blade_mass))
-    worst = max(modes(system), key=lambda m: m["real"])
-    target = complex(worst["real"], worst["imag"])
-    d0 = free_vector(problem, base)
-
-    def structure(p):
-        return model.blade.properties(design_with_free(problem, base, p)).structure
-
-    t0 = time.perf_counter()
-    explicit = eigenvalue_sensitivity(
-        system, target, lambda zz, pp: tuple(cyclic_matrices(cm, zz, structure(pp))[:2]),
-        lambda zz, pp: cm.residual(zz, structure(pp)), z, d0)
-    t1 = time.perf_counter()
-    gradient = EigenvalueGradient(
-        lambda zz, pp, lam, v, w: cyclic_bilinear(cm, zz, structure(pp), lam, v, w),
-        lambda zz, pp: cm.residual(zz, structure(pp)), len(z), len(d0))
-    _, first, _ = gradient(system, target, z, d0)
-    t2 = time.perf_counter()
-    _, second, _ = gradient(system, target, z, d0)
-    t3 = time.perf_counter()
-    return {"explicit pencils (s)": t1 - t0, "bilinear form, first call (s)": t2 - t1,
-            "bilinear form, evaluation (s)": t3 - t2,
-            "explicit / bilinear first": (t1 - t0) / (t2 - t1),
-            "explicit / bilinear evaluation": (t1 - t0) / (t3 - t2),
-            "max relative difference of the gradients": float(
-                np.max(np.abs(first - explicit)) / np.max(np.abs(explicit))),
-            "identical second call": bool(np.array_equal(first, second))}

@@ -279,3 +279,55 @@ def cyclic_bilinear(cm: ConditionModel, z, structure: BladeStructure, lam, v, w,
         real = real + ca.dot(wr, yr) + ca.dot(wi, yi)
         imag = imag + ca.dot(wr, yi) - ca.dot(wi, yr)
     return evaluate_at([ca.vertcat(real, imag)], [perturbation], [zero])[0]
+
+
+def benchmark_gradient() -> dict:
+    """Design gradient of the least-damped hover cyclic eigenvalue of the XV-15 ply-only
+    baseline: explicit symbolic pencils (linearize.eigenvalue_sensitivity: cyclic_matrices on
+    a symbolic state and design, Jacobians of w^H (lam A + B) v) against the bilinear form
+    (EigenvalueGradient: directional derivatives, reverse AD), first call (with its Function
+    build) and a second call (evaluation only), and the agreement of the two gradients."""
+    import time
+    from pathlib import Path
+
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design, design_with_free, free_vector
+    from rotornlp.model import RotorModel
+    from rotornlp.problem import load_problem
+    from rotornlp.stability.linearize import EigenvalueGradient, eigenvalue_sensitivity, modes
+
+    problem = load_problem(Path(__file__).resolve().parents[2] / "problems" / "xv15.yaml",
+                           ["design.study=ply"])
+    model = RotorModel(problem)
+    base = baseline_design(problem)
+    analysis = solve_analysis(problem, base, model)
+    props = model.blade.properties(base)
+    cm = model.conditions["hover"]
+    z = analysis.conditions["hover"].z
+    system = cyclic_system(cm, z, props.structure, float(props.blade_mass))
+    worst = max(modes(system), key=lambda m: m["real"])
+    target = complex(worst["real"], worst["imag"])
+    d0 = free_vector(problem, base)
+
+    def structure(p):
+        return model.blade.properties(design_with_free(problem, base, p)).structure
+
+    t0 = time.perf_counter()
+    explicit = eigenvalue_sensitivity(
+        system, target, lambda zz, pp: tuple(cyclic_matrices(cm, zz, structure(pp))[:2]),
+        lambda zz, pp: cm.residual(zz, structure(pp)), z, d0)
+    t1 = time.perf_counter()
+    gradient = EigenvalueGradient(
+        lambda zz, pp, lam, v, w: cyclic_bilinear(cm, zz, structure(pp), lam, v, w),
+        lambda zz, pp: cm.residual(zz, structure(pp)), len(z), len(d0))
+    _, first, _ = gradient(system, target, z, d0)
+    t2 = time.perf_counter()
+    _, second, _ = gradient(system, target, z, d0)
+    t3 = time.perf_counter()
+    return {"explicit pencils (s)": t1 - t0, "bilinear form, first call (s)": t2 - t1,
+            "bilinear form, evaluation (s)": t3 - t2,
+            "explicit / bilinear first": (t1 - t0) / (t2 - t1),
+            "explicit / bilinear evaluation": (t1 - t0) / (t3 - t2),
+            "max relative difference of the gradients": float(
+                np.max(np.abs(first - explicit)) / np.max(np.abs(explicit))),
+            "identical second call": bool(np.array_equal(first, second))}

@@ -131,6 +131,9 @@ class ElasticWhirlModel:
     data: object
     aerodynamics: bool = True
     info: dict = field(default_factory=dict)
+    #: the design symbol p when the blade (structure, masses, I_A) is a CasADi function of it
+    #: (rotornlp.stability.whirl_constraint); every Function then takes p as its last input
+    parameters: object = None
 
     def __post_init__(self):
         d = self.data
@@ -138,9 +141,11 @@ class ElasticWhirlModel:
         self.pitch_flap = float(np.tan(d.delta3))
         self.gimbal_spring = (d.gimbal_frequency_per_rev**2 - 1.0) * \
             self.autorotational_inertia * self.omega**2
-        distributed = sum(float(m[0, 0]) * length for m, length in
+        distributed = sum(m[0, 0] * length for m, length in
                           zip(self.structure.masses, self.cm.geometry.element_lengths,
                               strict=True))
+        if self.parameters is None:
+            distributed = float(distributed)
         self.hub_mass = d.rotor_mass - self.cm.geometry.blades * distributed
         i_d = self.cm.geometry.blades * self.autorotational_inertia / 2
         self.modes = support_modes(d, rotor_mass=d.rotor_mass, rotor_disk_inertia=i_d)
@@ -213,7 +218,8 @@ class ElasticWhirlModel:
         inflow1 = cyclic_inflow(cm)
         r0, hub0, dz, dzd = self._collective_pieces(z, dv, dw)
         rc, tau, hubc, (dx, dxd, lam), phi, pieces = self._cyclic_pieces(z, dv, dw, inflow1)
-        pars = [self.speed, self.thrust]
+        pars = [self.speed, self.thrust] + ([] if self.parameters is None else
+                                            [self.parameters])
         zero = [dz, dzd, dx, dxd, lam, dv, dw]
         jac = ca.jacobian
         outs = [jac(r0, dzd), jac(r0, dz), jac(r0, dv), jac(r0, dw), jac(hub0, dz), hub0,
@@ -294,22 +300,29 @@ class ElasticWhirlModel:
     # ---- the coupled system -------------------------------------------------------------
     def _wing(self):
         """(Phi (3, n_w) hub translation, R (3, n_w) shaft rotation, M_s, C_s, K_s) of the
-        support with the hub mass (the blades' inertia is in the beams)."""
+        support with the hub mass (the blades' inertia is in the beams). Phi, R numeric; the
+        matrices DM, or SX for a symbolic blade (the hub mass and the rotor's disk inertia
+        in the stiffness depend on the blade)."""
         h = self.data.hub_ahead_of_ea
         arm = np.array([h, 0.0, 0.0])
         rot = np.column_stack([np.asarray(m.rotation, dtype=float) for m in self.modes])
         phi = np.column_stack([np.asarray(m.translation, dtype=float) +
                                np.cross(np.asarray(m.rotation, dtype=float), arm)
                                for m in self.modes])
-        mass = np.diag([m.mass for m in self.modes]) + self.hub_mass * phi.T @ phi
-        damping = np.diag([m.damping for m in self.modes])
-        stiffness = np.diag([m.stiffness for m in self.modes])
+
+        def diagonal(values):
+            return ca.diag(ca.vertcat(*values))
+
+        mass = diagonal([m.mass for m in self.modes]) + self.hub_mass * ca.DM(phi.T @ phi)
+        damping = diagonal([m.damping for m in self.modes])
+        stiffness = diagonal([m.stiffness for m in self.modes])
         return phi, rot, mass, damping, stiffness
 
     def _steady_load_stiffness(self, force, moment):
         """-d/dq of the generalized forces of the steady hub force and moment (fixed with the
         tilting shaft; shaft frame components ``force``, ``moment``) at q = 0: the rigid
-        model's exact kinematics (finite rotation C(eps), pivot h behind the hub)."""
+        model's exact kinematics (finite rotation C(eps), pivot h behind the hub). Linear in
+        (force, moment)."""
         n_w = len(self.modes)
         q = ca.SX.sym("q", n_w)
         _, rot, *_ = self._wing()
@@ -328,69 +341,104 @@ class ElasticWhirlModel:
             ca.horzcat(*columns).T @ (c_eps @ ca.DM(moment))
         return -np.array(ca.Function("k_steady", [q], [ca.jacobian(gen, q)])(np.zeros(n_w)))
 
-    def matrices(self, z, airspeed, thrust):
-        """(A, B, layout) of the coupled system at the trimmed state z (unscaled)."""
-        if self._functions is None:
-            self._build()
+    def _sizes(self):
         f = self._functions
-        m = dict(zip(f["names"], (np.array(v) for v in f["matrices"](z, airspeed, thrust)),
-                     strict=True))
-        omega, nb = self.omega, self._functions["n_beam_cyclic"]
-        n0, n1 = f["n_collective"], f["n_inflow1"]
-        phi_l = f["phi"]
-        k1 = f["k1"]
-        d11 = np.array(f["inflow_damping"](z, airspeed, thrust))
-        phi_w, rot, m_s, c_s, k_s = self._wing()
-        n_w = phi_w.shape[1]
-        blades = self.cm.geometry.blades
-        u_q = airspeed * SKEW_X @ rot  # u = u_q q + u_qd q_dot
-        u_qd = phi_w
+        n_w = len(self.modes)
+        nb, n0, n1 = f["n_beam_cyclic"], f["n_collective"], f["n_inflow1"]
         sizes = [n0, nb, nb, n1, n1, n_w, n_w]
         cuts = np.concatenate([[0], np.cumsum(sizes)])
-        sl = [slice(cuts[i], cuts[i + 1]) for i in range(7)]
-        n = cuts[-1]
-        a_mat, b_mat = np.zeros((n, n)), np.zeros((n, n))
+        return [slice(int(cuts[i]), int(cuts[i + 1])) for i in range(7)]
+
+    def _assemble(self, m, d11, airspeed):
+        """(A, B, steady hub load) of the coupled system A s' + B s = 0 (unscaled) from the
+        blade Jacobian blocks ``m`` (names of :meth:`_build`) and the m = 1 inflow damping
+        d11 at a numeric airspeed (m/s): DM, or SX when the blocks are symbolic (the same
+        assembly for the eigen-analysis and for the eigenvalue gradient of
+        rotornlp.stability.whirl_constraint). The steady load is the Q blades' hub force
+        and moment (6-vector, shaft frame)."""
+        f = self._functions
+        mt = ca.mtimes
+        omega, blades = self.omega, self.cm.geometry.blades
+        phi_l, k1 = ca.DM(f["phi"]), ca.DM(f["k1"])
+        phi_w, rot, m_s, c_s, k_s = self._wing()
+        n_w = phi_w.shape[1]
+        u_q = airspeed * SKEW_X @ rot  # u = u_q q + u_qd q_dot
+        u_qd = phi_w
+        sl = self._sizes()
+        n = sl[-1].stop
+        symbolic = isinstance(d11, ca.SX) or any(isinstance(v, ca.SX) for v in m.values())
+        empty = ca.SX if symbolic else ca.DM
+        a_mat, b_mat = empty(n, n), empty(n, n)
         c0, cc, cs, ia, ib, iq, iqd = sl
         # collective blade
         a_mat[c0, c0] = m["a0"]
         b_mat[c0, c0] = m["b0"]
-        b_mat[c0, iq] = m["gv0"] @ P0 @ u_q
-        b_mat[c0, iqd] = m["gv0"] @ P0 @ u_qd + m["gw0"] @ P0 @ rot
+        b_mat[c0, iq] = mt(m["gv0"], ca.DM(P0 @ u_q))
+        b_mat[c0, iqd] = mt(m["gv0"], ca.DM(P0 @ u_qd)) + mt(m["gw0"], ca.DM(P0 @ rot))
         # cyclic blades, fixed frame
         for row, own, other, sign, proj, inflow in ((cc, cc, cs, 1.0, PC, ia),
                                                     (cs, cs, cc, -1.0, PS, ib)):
             a_mat[row, own] = m["a"]
             b_mat[row, own] = m["b"]
             b_mat[row, other] = sign * omega * m["a"]
-            b_mat[row, inflow] = m["bl"] @ phi_l
-            b_mat[row, iq] = m["gv"] @ proj @ u_q
-            b_mat[row, iqd] = m["gv"] @ proj @ u_qd + m["gw"] @ proj @ rot
+            b_mat[row, inflow] = mt(m["bl"], phi_l)
+            b_mat[row, iq] = mt(m["gv"], ca.DM(proj @ u_q))
+            b_mat[row, iqd] = mt(m["gv"], ca.DM(proj @ u_qd)) + mt(m["gw"], ca.DM(proj @ rot))
         for row, own, other, sign, proj in ((ia, cc, cs, 1.0, PC), (ib, cs, cc, -1.0, PS)):
             a_mat[row, own] = -0.5 * m["td"]
             a_mat[row, row] = k1 / omega
             b_mat[row, own] = -0.5 * m["tx"]
             b_mat[row, other] = -0.5 * sign * omega * m["td"]
-            b_mat[row, row] = d11 - 0.5 * m["tl"] @ phi_l
-            b_mat[row, iq] = -0.5 * m["tv"] @ proj @ u_q
-            b_mat[row, iqd] = -0.5 * (m["tv"] @ proj @ u_qd + m["tw"] @ proj @ rot)
+            b_mat[row, row] = d11 - 0.5 * mt(m["tl"], phi_l)
+            b_mat[row, iq] = -0.5 * mt(m["tv"], ca.DM(proj @ u_q))
+            b_mat[row, iqd] = -0.5 * (mt(m["tv"], ca.DM(proj @ u_qd)) +
+                                      mt(m["tw"], ca.DM(proj @ rot)))
         # wing: q' = q_dot; M q_dot' + C q_dot + K q - Q_hub = 0
-        a_mat[iq, iq] = np.eye(n_w)
-        b_mat[iq, iqd] = -np.eye(n_w)
+        a_mat[iq, iq] = ca.DM.eye(n_w)
+        b_mat[iq, iqd] = -ca.DM.eye(n_w)
         a_mat[iqd, iqd] = m_s
         b_mat[iqd, iqd] = c_s
-        hub_steady = m["hub0"].ravel() * blades
-        force0 = np.array([hub_steady[2], 0.0, 0.0])
-        moment0 = np.array([hub_steady[5], 0.0, 0.0])
-        b_mat[iqd, iq] = k_s + self._steady_load_stiffness(force0, moment0)
+        hub_steady = m["hub0"] * blades
+        if "k_thrust" not in f:  # the steady-load stiffness is linear in thrust and torque
+            f["k_thrust"] = ca.DM(self._steady_load_stiffness([1.0, 0, 0], [0, 0, 0]))
+            f["k_torque"] = ca.DM(self._steady_load_stiffness([0, 0, 0], [1.0, 0, 0]))
+        b_mat[iqd, iq] = k_s + hub_steady[2] * f["k_thrust"] + hub_steady[5] * f["k_torque"]
         gen = np.vstack([phi_w, rot]).T  # (n_w, 6): Phi^T dF + R^T dM
         p0, pc, ps = (np.kron(np.eye(2), p.T) for p in (P0, PC, PS))
-        b_mat[iqd, c0] = -gen @ (blades * p0 @ m["h0"])
-        b_mat[iqd, cc] = -gen @ (blades / 2 * pc @ m["h"])
-        b_mat[iqd, cs] = -gen @ (blades / 2 * ps @ m["h"])
+        b_mat[iqd, c0] = -blades * mt(ca.DM(gen @ p0), m["h0"])
+        b_mat[iqd, cc] = -blades / 2 * mt(ca.DM(gen @ pc), m["h"])
+        b_mat[iqd, cs] = -blades / 2 * mt(ca.DM(gen @ ps), m["h"])
+        return a_mat, b_mat, hub_steady
+
+    def matrices(self, z, airspeed, thrust):
+        """(A, B, layout) of the coupled system at the trimmed state z (unscaled, numpy)."""
+        if self._functions is None:
+            self._build()
+        f = self._functions
+        m = dict(zip(f["names"], f["matrices"](z, airspeed, thrust), strict=True))
+        d11 = f["inflow_damping"](z, airspeed, thrust)
+        a_mat, b_mat, hub_steady = self._assemble(m, d11, airspeed)
+        hub_steady = np.array(hub_steady).ravel()
         layout = {"slices": dict(zip(["collective", "cyclic_c", "cyclic_s", "inflow_a",
-                                      "inflow_b", "q", "q_dot"], sl, strict=True)),
+                                      "inflow_b", "q", "q_dot"], self._sizes(), strict=True)),
                   "thrust_N": float(hub_steady[2]), "torque_on_hub_Nm": float(hub_steady[5])}
-        return a_mat, b_mat, layout
+        return np.array(a_mat.full()), np.array(b_mat.full()), layout
+
+    def pencil(self, z, airspeed, thrust, p=None):
+        """(A, B) of the coupled system as CasADi expressions of the steady state z (symbol)
+        and, for a symbolic blade, of the design p (default the symbol ``parameters``) at a
+        numeric airspeed (m/s) and thrust (N): the matrices of :meth:`matrices`, for the
+        eigenvalue gradient."""
+        if self._functions is None:
+            self._build()
+        f = self._functions
+        extra = [] if self.parameters is None else [self.parameters if p is None else p]
+        m = dict(zip(f["names"], f["matrices"](z, airspeed, thrust, *extra), strict=True))
+        d11 = f["inflow_damping"](z, airspeed, thrust, *extra)
+        a_mat, b_mat, _ = self._assemble(m, d11, airspeed)
+        if extra and p is not None:  # the wing's hub mass and disk inertia: in parameters
+            a_mat, b_mat = ca.substitute([a_mat, b_mat], [self.parameters], [p])
+        return a_mat, b_mat
 
     def system(self, z, airspeed, thrust) -> LinearSystem:
         """The coupled system, scaled (columns: the conditions' unknown scales, 0.01 per
@@ -475,7 +523,8 @@ class ElasticWhirlModel:
 # ---------------------------------------------------------------------------------------------
 def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = True,
                         stiffness_scale: float = 1.0, gauss_points: int | None = None,
-                        blade_damping: float | None = None) -> ElasticWhirlModel:
+                        blade_damping: float | None = None,
+                        parameters=None) -> ElasticWhirlModel:
     """ElasticWhirlModel of the problem's rotor with the design's blade (blade_props of
     rotornlp.blade.BladeModel.properties) on the wing/pylon of ``data`` (default: the
     problem's whirl_flutter block), ICAO atmosphere at its altitude, its rpm.
@@ -485,7 +534,9 @@ def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = Tr
     structural frequencies; the loads are ~1e-9 of the real ones). blade_damping: the
     stiffness-proportional structural damping mu (s) of the blade (BladeStructure.damping,
     constraints.stability.structural_damping where rotornlp has it); None keeps the
-    design's."""
+    design's. parameters: the design symbol p of a symbolic blade_props (CasADi functions
+    of p; the model's Functions then take p, for the eigenvalue gradient of
+    rotornlp.stability.whirl_constraint)."""
     from rotornlp.aero.atmosphere import standard_atmosphere
     from rotornlp.model import GAUSS_POINTS, rotor_airfoil, rotor_geometry
     from rotornlp.rotor import BladeStructure
@@ -506,18 +557,20 @@ def elastic_whirl_model(problem, blade_props, data=None, aerodynamics: bool = Tr
                         gauss_points=gauss_points or GAUSS_POINTS,
                         tip_loss=problem.inflow.tip_loss)
     s = blade_props.structure
-    changes = {"twist": np.asarray(ca.DM(s.twist)).ravel(),
-               "compliances": [ca.DM(c) / stiffness_scale for c in s.compliances],
-               "masses": [ca.DM(m) for m in s.masses]}
+    changes = {"compliances": [c / stiffness_scale for c in s.compliances]} if parameters \
+        is not None else {"twist": np.asarray(ca.DM(s.twist)).ravel(),
+                          "compliances": [ca.DM(c) / stiffness_scale for c in s.compliances],
+                          "masses": [ca.DM(m) for m in s.masses]}
     if blade_damping is not None:
         if "damping" not in {f.name for f in dataclasses.fields(BladeStructure)}:
             raise NotImplementedError("this rotornlp has no blade structural damping "
                                       "(BladeStructure.damping)")
         changes["damping"] = float(blade_damping)
     structure = dataclasses.replace(s, **changes)
-    return ElasticWhirlModel(cm, speed, thrust, structure, float(blade_props.blade_mass),
-                             float(blade_props.autorotational_inertia), data,
-                             aerodynamics=aerodynamics)
+    number = float if parameters is None else (lambda x: x)
+    return ElasticWhirlModel(cm, speed, thrust, structure, number(blade_props.blade_mass),
+                             number(blade_props.autorotational_inertia), data,
+                             aerodynamics=aerodynamics, parameters=parameters)
 
 
 @dataclass
@@ -618,7 +671,7 @@ def thrust_of_airspeed(problem, analysis, density):
     return thrust_schedule(thrust, fast.density, fast.airspeed, density)
 
 
-def _start_state(problem, analysis):
+def start_state(problem, analysis):
     """The fastest axial condition's converged state: the first whirl trim starts there (the
     momentum guess fails for some optimized twists)."""
     fast = max(problem.conditions, key=lambda c: c.airspeed)
@@ -641,7 +694,7 @@ def elastic_whirl_flutter_check(problem, blade_props, analysis, data=None,
     results = flutter_speed(model, schedule, v_min_kt=v_min_kt or data.sweep_min_kt,
                             v_max_kt=data.sweep_max_kt, step_kt=step_kt or data.sweep_step_kt,
                             tol_kt=tol_kt or data.sweep_tolerance_kt,
-                            z_start=_start_state(problem, analysis))
+                            z_start=start_state(problem, analysis))
     speed = results["any"].flutter_speed_kt
     whirl = results["wing"].flutter_speed_kt
     trim_limit = results["any"].trim_limit_kt

@@ -1,0 +1,240 @@
+"""What keeping the 360 kt whirl-flutter requirement costs (issue 18): the tailored optima that
+lose it with elastic blades (results/whirl_elastic.md) re-solved with the elastic whirl rows
+of the stability constraint. Run from the repository root,
+
+    nice /work/venv/bin/python results/make_whirl_constraint.py
+    python results/make_whirl_constraint.py --render   # whirl_constraint.md from the JSON
+
+Each case is the command line's own path,
+``python -m rotornlp.solve problems/xv15.yaml --set <the study's overrides> --set
+whirl_flutter.elastic_constraint=true``: the SAND optimum, then the sequential linearized
+stability constraint with the coupled elastic-blade / wing modes at 360 kt among its rows
+(rotornlp.stability.whirl_constraint), and the full elastic airspeed sweep of the result as
+its verdict. The unconstrained optimum is the first SAND solve of the same run.
+
+Cross-check of the one-variable case (hover-only ply), independent of the gradients and the
+linearization: the largest real part of the coupled modes at 360 kt against the ply angle,
+its root at the rows' level found by Brent's method on re-analysed designs, and the figure of
+merit there -- the constrained optimum of a one-variable problem whose objective rises toward
+the unconstrained optimum is that boundary point.
+
+Writes results/whirl_constraint.json (after every case) and results/whirl_constraint.md.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+PROBLEM = ROOT / "problems" / "xv15.yaml"
+RUNS = ROOT / "out" / "whirl_constraint"
+INPUTS = ["whirl_constraint.json"]
+OUTPUT = "whirl_constraint.md"
+CONSTRAINT = "whirl_flutter.elastic_constraint=true"
+
+
+def cases() -> list[tuple[str, str, list[str]]]:
+    """(label, label in whirl_elastic.json, overrides) of the optima below 360 kt there: the
+    hover-only ply optimum (sand_studies.json) and the layup-family optima whose elastic
+    whirl flutter (wing modes) is below the requirement (couplings.json, both conditions,
+    first start)."""
+    sand = json.loads((HERE / "sand_studies.json").read_text())
+    out = [("ply, hover only", "sand ply_hover", sand["ply_hover"]["overrides"])]
+    couplings = json.loads((HERE / "couplings.json").read_text())
+    seen = set()
+    for s in couplings["studies"]:
+        if s["weights"] != "both" or s["study"] in seen:
+            continue
+        seen.add(s["study"])
+        if s["study"] in ("ext_flap", "fully_coupled"):
+            out.append((f"{s['study']}, both conditions", f"couplings {s['study']}",
+                        s["overrides"]))
+    return out
+
+
+def elastic_reference(label: str) -> dict:
+    """The unconstrained optimum's elastic whirl result from results/whirl_elastic.json."""
+    rows = json.loads((HERE / "whirl_elastic.json").read_text())["designs"]
+    row = next(r for r in rows if r["label"] == label)
+    return {k: row.get(k) for k in ("elastic_boundary_kt", "elastic_boundary_mode",
+                                    "elastic_whirl_kt", "elastic_whirl_mode",
+                                    "elastic_trim_limit_kt", "rigid_flutter_kt")}
+
+
+def run_case(label, reference, overrides) -> dict:
+    out = RUNS / label.split(",")[0].replace(" ", "_")
+    command = [sys.executable, "-m", "rotornlp.solve", str(PROBLEM), "--quiet", "--out",
+               str(out)] + [a for o in overrides + [CONSTRAINT] for a in ("--set", o)]
+    t0 = time.perf_counter()
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
+    seconds = time.perf_counter() - t0
+    row = {"label": label, "overrides": overrides + [CONSTRAINT], "exit_status": done.returncode,
+           "seconds": seconds, "unconstrained_elastic": elastic_reference(reference)}
+    path = out / "result.json"
+    if not path.exists():
+        row["note"] = done.stderr.strip().splitlines()[-1] if done.stderr else "no result"
+        return row
+    r = json.loads(path.read_text())
+    block = r.get("stability_constraint") or {}
+    unc = block.get("unconstrained", {})
+    stability = r["stability"]
+    sweep = stability.get("whirl_flutter_elastic", {})
+    row.update({
+        "status": r["status"],
+        "constraint_status": block.get("status"), "reason": block.get("reason"),
+        "nlp_solves": block.get("nlp_solves", 0),
+        "target_real_part": block.get("target_real_part"),
+        "unconstrained": {"objective": unc.get("objective", r["objective"]),
+                          "max_real_part": unc.get("max_real_part"),
+                          "ply_deg": (unc.get("design") or r["design"])["ply_angle_deg"]},
+        "constrained": {
+            "objective": r["objective"], "ply_deg": r["design"]["ply_angle_deg"],
+            "at_requirement": stability.get("whirl_elastic"),
+            "sweep": {k: sweep.get(k) for k in ("flutter_speed_kt", "critical_mode",
+                                                 "whirl_flutter_speed_kt", "trim_limit_kt",
+                                                 "stable")},
+            "isolated_max_real_part": max(stability[n]["max_real_part"]
+                                          for n in r["conditions"]),
+            "kkt_scaled": r["kkt"]["scaled"],
+            "one_equilibrium": (r.get("equilibrium") or {}).get("unique")},
+    })
+    row["cost_percent"] = 100 * (row["unconstrained"]["objective"] - r["objective"]) / \
+        row["unconstrained"]["objective"]
+    return row
+
+
+def cross_check(row: dict) -> dict:
+    """Brent's method on the ply angle for the largest real part of the coupled modes at the
+    requirement airspeed = the rows' level (module docstring), from re-analysed designs."""
+    from scipy.optimize import brentq
+
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design, design_with_free
+    from rotornlp.model import RotorModel
+    from rotornlp.problem import load_problem
+    from rotornlp.stability.whirl_constraint import ElasticWhirlRows
+
+    problem = load_problem(PROBLEM, overrides=row["overrides"])
+    model = RotorModel(problem)
+    base = baseline_design(problem)
+    rows = ElasticWhirlRows(problem, model, base)
+    level = row["target_real_part"]
+    evaluations = []
+
+    def analysed(ply_deg):
+        design = design_with_free(problem, base, np.array([np.radians(ply_deg)]))
+        return design, solve_analysis(problem, design, model)
+
+    def excess(ply_deg):
+        design, analysis = analysed(ply_deg)
+        check = rows.evaluate(design, analysis)[3]
+        evaluations.append({"ply_deg": float(ply_deg), "max_real_part": check["max_real_part"],
+                            "mode": check["critical_mode"]})
+        print(f"  cross-check: ply {ply_deg:.5f} deg, max Re {check['max_real_part']:+.6f}",
+              flush=True)
+        return check["max_real_part"] - level
+
+    high = float(row["unconstrained"]["ply_deg"][0])
+    low = float(row["constrained"]["ply_deg"][0]) - 1.0
+    root = brentq(excess, low, high, xtol=1e-5)
+    _, analysis = analysed(root)
+    return {"ply_deg": float(root), "objective": float(analysis.objective),
+            "level": level, "bracket_deg": [low, high], "evaluations": evaluations,
+            "difference_ply_deg": float(root - row["constrained"]["ply_deg"][0]),
+            "difference_objective": float(analysis.objective - row["constrained"]["objective"])}
+
+
+def compute(out, quick=False, argv=()):
+    path = Path(out) / "whirl_constraint.json"
+    data = {"requirement_kt": None, "cases": [], "cross_check": None}
+    for label, reference, overrides in cases():
+        print(label, flush=True)
+        row = run_case(label, reference, overrides)
+        data["cases"].append(row)
+        at = (row.get("constrained") or {}).get("at_requirement") or {}
+        data["requirement_kt"] = at.get("airspeed_kt", data["requirement_kt"])
+        path.write_text(json.dumps(data, indent=1))
+    first = data["cases"][0]
+    if first.get("constrained"):
+        data["cross_check"] = cross_check(first)
+        path.write_text(json.dumps(data, indent=1))
+
+
+def _kt(value, mode=None):
+    if value is None:
+        return "none in the sweep"
+    return f"{value:.1f} kt" + (f" ({mode})" if mode else "")
+
+
+def render(data) -> str:
+    req = data["requirement_kt"]
+    lines = ["# What keeping the whirl-flutter requirement costs (issue 18)", "",
+             "Generated by `results/make_whirl_constraint.py` from `whirl_constraint.json`. "
+             "Each case is `python -m rotornlp.solve problems/xv15.yaml` with the study's "
+             "overrides and `--set whirl_flutter.elastic_constraint=true`: the coupled "
+             f"elastic-blade / wing modes at {req:g} kt (sea level, the airplane-mode rpm, "
+             "the scheduled thrust) are linearized rows of the sequential stability "
+             "constraint beside the isolated-rotor modes (rotornlp.stability."
+             "whirl_constraint; exact re-trimmed eigenvalue gradients, checked against finite "
+             "differences in tests/test_whirl_constraint.py), and the full elastic airspeed "
+             "sweep of the result is its verdict. Unconstrained: the first SAND optimum of "
+             "the same run (the optimum of results/whirl_elastic.md).", "",
+             "| case | status | NLP re-solves | objective: unconstrained -> constrained | cost "
+             "(%) | ply (deg): unconstrained -> constrained | elastic flutter, unconstrained "
+             "| elastic flutter, constrained | max Re at the requirement (1/s) | isolated "
+             "rotor max Re (1/s) | KKT stationarity | time (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in data["cases"]:
+        ref = row["unconstrained_elastic"]
+        if not row.get("constrained"):
+            lines.append(f"| {row['label']} | {row.get('note', 'no result')} | | | | | "
+                         f"{_kt(ref['elastic_boundary_kt'], ref['elastic_boundary_mode'])} "
+                         "| | | | | |")
+            continue
+        unc, con = row["unconstrained"], row["constrained"]
+        ply = lambda v: ", ".join(f"{x:.3f}" for x in v)  # noqa: E731
+        lines.append(
+            f"| {row['label']} | {row['status']} | {row['nlp_solves']} | "
+            f"{unc['objective']:.6f} -> {con['objective']:.6f} | {row['cost_percent']:.4f} | "
+            f"{ply(unc['ply_deg'])} -> {ply(con['ply_deg'])} | "
+            f"{_kt(ref['elastic_boundary_kt'], ref['elastic_boundary_mode'])} | "
+            f"{_kt(con['sweep']['flutter_speed_kt'], con['sweep']['critical_mode'])}"
+            + (f", trim limit {con['sweep']['trim_limit_kt']:.0f} kt"
+               if con["sweep"]["trim_limit_kt"] is not None else "") + " | "
+            f"{con['at_requirement']['max_real_part']:+.5f} "
+            f"({con['at_requirement']['critical_mode']}) | "
+            f"{con['isolated_max_real_part']:+.5f} | "
+            f"{con['kkt_scaled']['stationarity']:.1e} | {row['seconds']:.0f} |")
+    lines += ["", "Reasons given by the sequential constraint:", ""]
+    lines += [f"* {row['label']}: {row.get('reason')}" for row in data["cases"]]
+    cc = data.get("cross_check")
+    if cc:
+        first = data["cases"][0]
+        lines += ["", "## Cross-check of the one-variable case", "",
+                  f"{first['label']}: Brent's method on the ply angle in "
+                  f"[{cc['bracket_deg'][0]:.3f}, {cc['bracket_deg'][1]:.3f}] deg for the "
+                  f"largest real part of the coupled modes at {req:g} kt equal to the rows' "
+                  f"level {cc['level']:g} 1/s, each point a re-analysed design re-trimmed at "
+                  f"{req:g} kt ({len(cc['evaluations'])} evaluations; no gradient, no "
+                  "linearization). The root and the figure of merit there against the "
+                  "constrained SAND optimum:", "",
+                  "| | ply (deg) | objective |", "|---|---|---|",
+                  f"| root of the real part | {cc['ply_deg']:.5f} | {cc['objective']:.7f} |",
+                  f"| constrained SAND optimum | {first['constrained']['ply_deg'][0]:.5f} | "
+                  f"{first['constrained']['objective']:.7f} |",
+                  f"| difference | {cc['difference_ply_deg']:+.1e} | "
+                  f"{cc['difference_objective']:+.1e} |"]
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    import _pipeline
+
+    sys.exit(_pipeline.main(sys.modules[__name__]))
