@@ -51,6 +51,7 @@ ORDER = (
     "make_multistart",
     "make_guard_sensitivity",
     "make_whirl_elastic",          # its designs: couplings, sand_studies, stability_* JSON
+    "make_whirl_constraint",       # reads whirl_elastic.json, sand_studies, couplings
     "make_perf_benchmark",         # the timing benchmark last (python -m rotornlp.bench)
 )
 LAST = ("make_paper_comparison",)  # assembled from the JSON of the studies above

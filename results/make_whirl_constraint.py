@@ -2,7 +2,7 @@
 lose it with elastic blades (results/whirl_elastic.md) re-solved with the elastic whirl rows
 of the stability constraint. Run from the repository root,
 
-    nice /work/venv/bin/python results/make_whirl_constraint.py
+    nice /work/venv/bin/python results/make_whirl_constraint.py [--resume|--cross-check|--collect]
     python results/make_whirl_constraint.py --render   # whirl_constraint.md from the JSON
 
 Each case is the command line's own path,
@@ -41,22 +41,26 @@ CONSTRAINT = "whirl_flutter.elastic_constraint=true"
 
 
 def cases() -> list[tuple[str, str, list[str]]]:
-    """(label, label in whirl_elastic.json, overrides) of the optima below 360 kt there: the
-    hover-only ply optimum (sand_studies.json) and the layup-family optima whose elastic
-    whirl flutter (wing modes) is below the requirement (couplings.json, both conditions,
-    first start)."""
+    """(label, label in whirl_elastic.json, overrides) of every optimum there whose elastic
+    stability boundary (any mode) is below the requirement: the SAND optima of
+    sand_studies.json and the layup-family optima (couplings.json, both conditions, first
+    start), the hover-only ply optimum first (the cross-check's case)."""
+    rows = json.loads((HERE / "whirl_elastic.json").read_text())["designs"]
     sand = json.loads((HERE / "sand_studies.json").read_text())
-    out = [("ply, hover only", "sand ply_hover", sand["ply_hover"]["overrides"])]
-    couplings = json.loads((HERE / "couplings.json").read_text())
-    seen = set()
-    for s in couplings["studies"]:
-        if s["weights"] != "both" or s["study"] in seen:
+    couplings = {s["study"]: s for s in reversed(
+        json.loads((HERE / "couplings.json").read_text())["studies"]) if s["weights"] == "both"}
+    out = []
+    for row in rows:
+        speed = row.get("elastic_boundary_kt")
+        if speed is None or speed >= row["requirement_kt"]:
             continue
-        seen.add(s["study"])
-        if s["study"] in ("ext_flap", "fully_coupled"):
-            out.append((f"{s['study']}, both conditions", f"couplings {s['study']}",
-                        s["overrides"]))
-    return out
+        group, _, name = row["label"].partition(" ")
+        if group == "sand":
+            out.append((f"{name.replace('ply_', 'ply, ')} only" if name in (
+                "ply_hover", "ply_cruise") else name, row["label"], sand[name]["overrides"]))
+        elif group == "couplings":
+            out.append((f"{name}, both conditions", row["label"], couplings[name]["overrides"]))
+    return sorted(out, key=lambda case: case[1] != "sand ply_hover")
 
 
 def elastic_reference(label: str) -> dict:
@@ -68,6 +72,11 @@ def elastic_reference(label: str) -> dict:
                                     "elastic_trim_limit_kt", "rigid_flutter_kt")}
 
 
+def _angles(value) -> list[float]:
+    """Ply angles (deg) as a list (one angle is a number in result.json)."""
+    return [float(v) for v in np.atleast_1d(value)]
+
+
 def run_case(label, reference, overrides) -> dict:
     out = RUNS / label.split(",")[0].replace(" ", "_")
     command = [sys.executable, "-m", "rotornlp.solve", str(PROBLEM), "--quiet", "--out",
@@ -77,11 +86,16 @@ def run_case(label, reference, overrides) -> dict:
     seconds = time.perf_counter() - t0
     row = {"label": label, "overrides": overrides + [CONSTRAINT], "exit_status": done.returncode,
            "seconds": seconds, "unconstrained_elastic": elastic_reference(reference)}
-    path = out / "result.json"
-    if not path.exists():
+    if not (out / "result.json").exists():
         row["note"] = done.stderr.strip().splitlines()[-1] if done.stderr else "no result"
         return row
-    r = json.loads(path.read_text())
+    return collect(row, out)
+
+
+def collect(row: dict, out: Path) -> dict:
+    """The numbers of a case from its run's result.json (``--collect``: again, without
+    re-running)."""
+    r = json.loads((out / "result.json").read_text())
     block = r.get("stability_constraint") or {}
     unc = block.get("unconstrained", {})
     stability = r["stability"]
@@ -93,9 +107,9 @@ def run_case(label, reference, overrides) -> dict:
         "target_real_part": block.get("target_real_part"),
         "unconstrained": {"objective": unc.get("objective", r["objective"]),
                           "max_real_part": unc.get("max_real_part"),
-                          "ply_deg": (unc.get("design") or r["design"])["ply_angle_deg"]},
+                          "ply_deg": _angles((unc.get("design") or r["design"])["ply_angle_deg"])},
         "constrained": {
-            "objective": r["objective"], "ply_deg": r["design"]["ply_angle_deg"],
+            "objective": r["objective"], "ply_deg": _angles(r["design"]["ply_angle_deg"]),
             "at_requirement": stability.get("whirl_elastic"),
             "sweep": {k: sweep.get(k) for k in ("flutter_speed_kt", "critical_mode",
                                                  "whirl_flutter_speed_kt", "trim_limit_kt",
@@ -105,8 +119,19 @@ def run_case(label, reference, overrides) -> dict:
             "kkt_scaled": r["kkt"]["scaled"],
             "one_equilibrium": (r.get("equilibrium") or {}).get("unique")},
     })
-    row["cost_percent"] = 100 * (row["unconstrained"]["objective"] - r["objective"]) / \
-        row["unconstrained"]["objective"]
+    best = block.get("best_reached") or {}
+    row["best_reached"] = {"objective": best.get("objective"),
+                           "max_real_part": best.get("max_real_part"),
+                           "ply_deg": _angles((best.get("design") or r["design"])["ply_angle_deg"])}
+
+    def cost(objective):
+        return 100 * (row["unconstrained"]["objective"] - objective) / \
+            row["unconstrained"]["objective"]
+
+    # a cost only for a certified constrained optimum; otherwise that of the last iterate
+    row["cost_percent"] = cost(r["objective"]) if row["constraint_status"] == "optimal" \
+        else None
+    row["best_reached"]["cost_percent"] = cost(best["objective"]) if best else None
     return row
 
 
@@ -152,25 +177,77 @@ def cross_check(row: dict) -> dict:
 
 
 def compute(out, quick=False, argv=()):
+    """Every case, then the cross-check (``--resume``: the cases and cross-check already in
+    out/whirl_constraint.json are kept); ``--cross-check``: only the cross-check, on the
+    stored cases of out/whirl_constraint.json; ``--collect``: the cases' numbers again from
+    their runs' result.json (out/whirl_constraint/<case>/)."""
     path = Path(out) / "whirl_constraint.json"
+    if "--collect" in argv:
+        data = json.loads(path.read_text())
+        for row in data["cases"]:
+            run = RUNS / row["label"].split(",")[0].replace(" ", "_")
+            if (run / "result.json").exists():
+                collect(row, run)
+        path.write_text(json.dumps(data, indent=1))
+        return
+    if "--cross-check" in argv:
+        data = json.loads(path.read_text())
+        for row in data["cases"]:  # one ply angle was stored as a number before _angles
+            for key in ("unconstrained", "constrained"):
+                if key in row:
+                    row[key]["ply_deg"] = _angles(row[key]["ply_deg"])
+        data["cross_check"] = cross_check(data["cases"][0])
+        path.write_text(json.dumps(data, indent=1))
+        return
+    previous = json.loads(path.read_text()) if "--resume" in argv and path.exists() else {}
+    stored = {r["label"]: r for r in previous.get("cases", [])}
     data = {"requirement_kt": None, "cases": [], "cross_check": None}
     for label, reference, overrides in cases():
         print(label, flush=True)
-        row = run_case(label, reference, overrides)
+        row = stored[label] if label in stored else run_case(label, reference, overrides)
         data["cases"].append(row)
         at = (row.get("constrained") or {}).get("at_requirement") or {}
         data["requirement_kt"] = at.get("airspeed_kt", data["requirement_kt"])
         path.write_text(json.dumps(data, indent=1))
     first = data["cases"][0]
-    if first.get("constrained"):
+    if first["label"] in stored and previous.get("cross_check"):  # --resume: its cross-check
+        data["cross_check"] = previous["cross_check"]
+    elif first.get("constrained"):
         data["cross_check"] = cross_check(first)
-        path.write_text(json.dumps(data, indent=1))
+    path.write_text(json.dumps(data, indent=1))
 
 
 def _kt(value, mode=None):
     if value is None:
         return "none in the sweep"
     return f"{value:.1f} kt" + (f" ({mode})" if mode else "")
+
+
+def _case_row(row: dict, before: str) -> str:
+    """One table row: a certified constrained optimum with its cost, elastic sweep, real part
+    at the requirement, isolated-rotor real part and KKT; a run that did not converge with its
+    last accepted iterate (objective, largest real part) and no sweep (not run)."""
+    unc, con, best = row["unconstrained"], row["constrained"], row["best_reached"]
+
+    def ply(values):
+        return ", ".join(f"{x:.3f}" for x in values)
+
+    head = f"| {row['label']} | {row['status']} | {row['nlp_solves']} | "
+    if row["cost_percent"] is None:
+        return (head + f"{unc['objective']:.6f} -> {best['objective']:.6f} (last accepted "
+                f"iterate, not certified) | {best['cost_percent']:.4f} (not certified) | "
+                f"{ply(unc['ply_deg'])} -> {ply(best['ply_deg'])} | {before} | not run | "
+                f"{best['max_real_part']:+.5f} (last accepted iterate, every system) | | | "
+                f"{row['seconds']:.0f} |")
+    sweep, at = con["sweep"], con["at_requirement"]
+    after = _kt(sweep["flutter_speed_kt"], sweep["critical_mode"]) + (
+        f", trim limit {sweep['trim_limit_kt']:.0f} kt" if sweep["trim_limit_kt"] is not None
+        else "")
+    return (head + f"{unc['objective']:.6f} -> {con['objective']:.6f} | "
+            f"{row['cost_percent']:.4f} | {ply(unc['ply_deg'])} -> {ply(con['ply_deg'])} | "
+            f"{before} | {after} | {at['max_real_part']:+.5f} ({at['critical_mode']}) | "
+            f"{con['isolated_max_real_part']:+.5f} | "
+            f"{con['kkt_scaled']['stationarity']:.1e} | {row['seconds']:.0f} |")
 
 
 def render(data) -> str:
@@ -193,25 +270,12 @@ def render(data) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in data["cases"]:
         ref = row["unconstrained_elastic"]
+        before = _kt(ref["elastic_boundary_kt"], ref["elastic_boundary_mode"])
         if not row.get("constrained"):
             lines.append(f"| {row['label']} | {row.get('note', 'no result')} | | | | | "
-                         f"{_kt(ref['elastic_boundary_kt'], ref['elastic_boundary_mode'])} "
-                         "| | | | | |")
+                         f"{before} | | | | | |")
             continue
-        unc, con = row["unconstrained"], row["constrained"]
-        ply = lambda v: ", ".join(f"{x:.3f}" for x in v)  # noqa: E731
-        lines.append(
-            f"| {row['label']} | {row['status']} | {row['nlp_solves']} | "
-            f"{unc['objective']:.6f} -> {con['objective']:.6f} | {row['cost_percent']:.4f} | "
-            f"{ply(unc['ply_deg'])} -> {ply(con['ply_deg'])} | "
-            f"{_kt(ref['elastic_boundary_kt'], ref['elastic_boundary_mode'])} | "
-            f"{_kt(con['sweep']['flutter_speed_kt'], con['sweep']['critical_mode'])}"
-            + (f", trim limit {con['sweep']['trim_limit_kt']:.0f} kt"
-               if con["sweep"]["trim_limit_kt"] is not None else "") + " | "
-            f"{con['at_requirement']['max_real_part']:+.5f} "
-            f"({con['at_requirement']['critical_mode']}) | "
-            f"{con['isolated_max_real_part']:+.5f} | "
-            f"{con['kkt_scaled']['stationarity']:.1e} | {row['seconds']:.0f} |")
+        lines.append(_case_row(row, before))
     lines += ["", "Reasons given by the sequential constraint:", ""]
     lines += [f"* {row['label']}: {row.get('reason')}" for row in data["cases"]]
     cc = data.get("cross_check")

@@ -467,6 +467,15 @@ def bench_whirl_elastic() -> dict:
     return run()
 
 
+@benchmark("whirl_gradient")
+def bench_whirl_gradient() -> dict:
+    """One elastic whirl row at 360 kt (ply-only XV-15): exact re-trimmed eigenvalue gradient
+    vs central differences. See rotornlp.stability.whirl_constraint.benchmark_gradient."""
+    from rotornlp.stability.whirl_constraint import benchmark_gradient as run
+
+    return run()
+
+
 def _json_value(value):
     """A benchmark value for JSON: numbers and text as they are, anything else as text."""
     if isinstance(value, (bool, int, str)) or value is None:

@@ -159,3 +159,48 @@ class ElasticWhirlRows:
         the honest verdict of a design whose rows are met at V_req."""
         props = self.model.blade.properties(design)
         return elastic_whirl_flutter_check(self.problem, props, analysis, self.data)
+
+
+def benchmark_gradient(ply_deg: float = 8.5, step_deg: float = 0.0125) -> dict:
+    """Cost of one elastic whirl row of the XV-15 ply-only problem at 360 kt: the exact
+    re-trimmed gradient (first call with its graph build, then a second call at the same
+    point) against a central finite difference (two re-analysed, re-trimmed, eigen-solved
+    designs per free variable), the per-variable cost of the latter times the 73 variables
+    of the main job, and the agreement of the two gradients (least-damped mode)."""
+    import time
+
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design, free_vector
+    from rotornlp.model import RotorModel
+    from rotornlp.problem import load_problem
+
+    problem = load_problem("problems/xv15.yaml", ["design.study=ply"])
+    model = RotorModel(problem)
+    base = baseline_design(problem)
+    rows = ElasticWhirlRows(problem, model, base)
+
+    def at(deg):
+        design = design_with_free(problem, base, np.array([np.radians(deg)]))
+        return design, rows.evaluate(design, solve_analysis(problem, design, model))
+
+    design, (system, modes, z, _) = at(ply_deg)
+    worst = max(modes, key=lambda m: m["real"])
+    target = complex(worst["real"], worst["imag"])
+    d0 = free_vector(problem, design)
+    t0 = time.perf_counter()
+    _, first, _ = rows.gradient().evaluate(system, [target], z, d0)[0]
+    t1 = time.perf_counter()
+    rows.gradient().evaluate(system, [target], z, d0)
+    t2 = time.perf_counter()
+    sides = [at(ply_deg + s * step_deg)[1][1] for s in (1, -1)]
+    t3 = time.perf_counter()
+    found = [max(side, key=lambda m: abs(np.vdot(m["shape"], worst["shape"]))) for side in sides]
+    fd = (found[0]["real"] - found[1]["real"]) / (2 * np.radians(step_deg))
+    per_variable = t3 - t2
+    return {"mode": worst["type"], "exact gradient, first call with its build (s)": t1 - t0,
+            "exact gradient, second call (s)": t2 - t1,
+            "central difference, one variable (s)": per_variable,
+            "central difference, 73 variables (s, projected)": 73 * per_variable,
+            "73-variable difference / exact second call": 73 * per_variable / (t2 - t1),
+            "relative difference of d Re / d ply": float(abs(fd - first[0].real) /
+                                                         abs(first[0].real))}
