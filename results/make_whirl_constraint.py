@@ -67,9 +67,12 @@ def elastic_reference(label: str) -> dict:
     """The unconstrained optimum's elastic whirl result from results/whirl_elastic.json."""
     rows = json.loads((HERE / "whirl_elastic.json").read_text())["designs"]
     row = next(r for r in rows if r["label"] == label)
-    return {k: row.get(k) for k in ("elastic_boundary_kt", "elastic_boundary_mode",
-                                    "elastic_whirl_kt", "elastic_whirl_mode",
-                                    "elastic_trim_limit_kt", "rigid_flutter_kt")}
+    out = {k: row.get(k) for k in ("elastic_boundary_kt", "elastic_boundary_mode",
+                                   "elastic_whirl_kt", "elastic_whirl_mode",
+                                   "elastic_trim_limit_kt", "rigid_flutter_kt")}
+    out["first_kt"] = row["elastic_sweep"][0]["airspeed_kt"] if row.get("elastic_sweep") \
+        else None
+    return out
 
 
 def _angles(value) -> list[float]:
@@ -111,9 +114,11 @@ def collect(row: dict, out: Path) -> dict:
         "constrained": {
             "objective": r["objective"], "ply_deg": _angles(r["design"]["ply_angle_deg"]),
             "at_requirement": stability.get("whirl_elastic"),
-            "sweep": {k: sweep.get(k) for k in ("flutter_speed_kt", "critical_mode",
-                                                 "whirl_flutter_speed_kt", "trim_limit_kt",
-                                                 "stable")},
+            "sweep": {**{k: sweep.get(k) for k in ("flutter_speed_kt", "critical_mode",
+                                                    "whirl_flutter_speed_kt", "trim_limit_kt",
+                                                    "stable")},
+                      "first_kt": sweep["sweep"][0]["airspeed_kt"] if sweep.get("sweep")
+                      else None},
             "isolated_max_real_part": max(stability[n]["max_real_part"]
                                           for n in r["conditions"]),
             "kkt_scaled": r["kkt"]["scaled"],
@@ -184,7 +189,9 @@ def compute(out, quick=False, argv=()):
     path = Path(out) / "whirl_constraint.json"
     if "--collect" in argv:
         data = json.loads(path.read_text())
+        references = {label: reference for label, reference, _ in cases()}
         for row in data["cases"]:
+            row["unconstrained_elastic"] = elastic_reference(references[row["label"]])
             run = RUNS / row["label"].split(",")[0].replace(" ", "_")
             if (run / "result.json").exists():
                 collect(row, run)
@@ -217,34 +224,43 @@ def compute(out, quick=False, argv=()):
     path.write_text(json.dumps(data, indent=1))
 
 
-def _kt(value, mode=None):
+def _kt(value, mode=None, first=None):
+    """A flutter speed: '<= V0' when unstable at the sweep's first airspeed V0."""
     if value is None:
         return "none in the sweep"
-    return f"{value:.1f} kt" + (f" ({mode})" if mode else "")
+    text = f"<= {value:.0f} kt" if first is not None and abs(value - first) < 1e-9 else \
+        f"{value:.1f} kt"
+    return text + (f" ({mode})" if mode else "")
 
 
 def _case_row(row: dict, before: str) -> str:
-    """One table row: a certified constrained optimum with its cost, elastic sweep, real part
-    at the requirement, isolated-rotor real part and KKT; a run that did not converge with its
-    last accepted iterate (objective, largest real part) and no sweep (not run)."""
+    """One table row. A certified constrained optimum: its cost, elastic sweep, real part at
+    the requirement, isolated-rotor real part and KKT. An optimum that needed no row (stable
+    at the requirement as found): the same, cost none, the sweep its verdict. A run whose
+    sequential method ended otherwise (not_converged, unstable): its last accepted iterate
+    (objective, largest real part of every system) and the sweep when one ran (the verdict
+    of an iterate whose rows were met)."""
     unc, con, best = row["unconstrained"], row["constrained"], row["best_reached"]
 
     def ply(values):
         return ", ".join(f"{x:.3f}" for x in values)
 
     head = f"| {row['label']} | {row['status']} | {row['nlp_solves']} | "
-    if row["cost_percent"] is None:
-        return (head + f"{unc['objective']:.6f} -> {best['objective']:.6f} (last accepted "
-                f"iterate, not certified) | {best['cost_percent']:.4f} (not certified) | "
-                f"{ply(unc['ply_deg'])} -> {ply(best['ply_deg'])} | {before} | not run | "
-                f"{best['max_real_part']:+.5f} (last accepted iterate, every system) | | | "
-                f"{row['seconds']:.0f} |")
+    method = row["constraint_status"]
     sweep, at = con["sweep"], con["at_requirement"]
-    after = _kt(sweep["flutter_speed_kt"], sweep["critical_mode"]) + (
+    after = "not run" if sweep.get("stable") is None else _kt(
+        sweep["flutter_speed_kt"], sweep["critical_mode"], sweep.get("first_kt")) + (
         f", trim limit {sweep['trim_limit_kt']:.0f} kt" if sweep["trim_limit_kt"] is not None
         else "")
+    if method is not None and method != "optimal":
+        return (head + f"{unc['objective']:.6f} -> {best['objective']:.6f} (last accepted "
+                f"iterate, not certified) | {best['cost_percent']:.4f} (not certified) | "
+                f"{ply(unc['ply_deg'])} -> {ply(best['ply_deg'])} | {before} | {after} | "
+                f"{best['max_real_part']:+.5f} (last accepted iterate, every system) | | | "
+                f"{row['seconds']:.0f} |")
+    cost = "none: no row needed" if method is None else f"{row['cost_percent']:.4f}"
     return (head + f"{unc['objective']:.6f} -> {con['objective']:.6f} | "
-            f"{row['cost_percent']:.4f} | {ply(unc['ply_deg'])} -> {ply(con['ply_deg'])} | "
+            f"{cost} | {ply(unc['ply_deg'])} -> {ply(con['ply_deg'])} | "
             f"{before} | {after} | {at['max_real_part']:+.5f} ({at['critical_mode']}) | "
             f"{con['isolated_max_real_part']:+.5f} | "
             f"{con['kkt_scaled']['stationarity']:.1e} | {row['seconds']:.0f} |")
@@ -270,14 +286,22 @@ def render(data) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in data["cases"]:
         ref = row["unconstrained_elastic"]
-        before = _kt(ref["elastic_boundary_kt"], ref["elastic_boundary_mode"])
+        before = _kt(ref["elastic_boundary_kt"], ref["elastic_boundary_mode"],
+                     ref.get("first_kt"))
         if not row.get("constrained"):
             lines.append(f"| {row['label']} | {row.get('note', 'no result')} | | | | | "
                          f"{before} | | | | | |")
             continue
         lines.append(_case_row(row, before))
     lines += ["", "Reasons given by the sequential constraint:", ""]
-    lines += [f"* {row['label']}: {row.get('reason')}" for row in data["cases"]]
+    lines += [f"* {row['label']}: " + (row.get("reason") or (
+        "no stability row was needed (the optimum is stable at the requirement and as an "
+        "isolated rotor); the full sweep is the verdict" if row.get("constrained") else
+        row.get("note", "no result"))) for row in data["cases"]]
+    lines += ["", "The rows impose stability at the requirement airspeed only. A mode that is "
+              "unstable below it and stable at it is outside what they can see: the full sweep "
+              "of the result is the verdict, and such a design is `unstable` whatever the rows "
+              "say (rows at the sweep's critical airspeeds would be the extension; not built)."]
     cc = data.get("cross_check")
     if cc:
         first = data["cases"][0]

@@ -355,8 +355,9 @@ def _thin_text(stiff, base) -> str:
             f"else unchanged) it has {points} ({thin['points'][-1]['mode']}): it crosses "
             f"zero at {thin['crossing_kt']:.1f} kt (linear between the points), {diff:+.1f} % "
             "from the rigid model, so the two formulations agree and the difference above is "
-            "the section model's (the rigid model always uses the thin airfoil; the section "
-            "data add compressibility and drag rise near the tip Mach of these speeds).")
+            "the section model's (the rigid model always uses the thin airfoil); which of the "
+            "section data's features (Mach-dependent slope, drag rise, stall) moves it is not "
+            "separated here.")
 
 
 def discussion(base, rows, setup):

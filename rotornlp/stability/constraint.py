@@ -359,9 +359,10 @@ class StabilityConstraint:
         if sweep["stable"]:
             return None
         iterate.check["stable"] = False
+        speed, limit = sweep["flutter_speed_kt"], sweep["trim_limit_kt"]
         return (f"the elastic whirl rows are met at {sweep['requirement_kt']:g} kt, but the "
-                f"sweep finds {sweep['critical_mode']} unstable from "
-                f"{sweep['flutter_speed_kt']} kt (trim limit {sweep['trim_limit_kt']})")
+                "sweep finds " + (f"{sweep['critical_mode']} unstable from {speed:.1f} kt"
+                                  if speed is not None else f"no trim from {limit:g} kt"))
 
     def _structure(self, free_values):
         design = design_with_free(self.problem, self.sand.base, free_values)

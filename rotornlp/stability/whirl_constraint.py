@@ -166,7 +166,9 @@ def benchmark_gradient(ply_deg: float = 8.5, step_deg: float = 0.0125) -> dict:
     re-trimmed gradient (first call with its graph build, then a second call at the same
     point) against a central finite difference (two re-analysed, re-trimmed, eigen-solved
     designs per free variable), the per-variable cost of the latter times the 73 variables
-    of the main job, and the agreement of the two gradients (least-damped mode)."""
+    of the main job, and the agreement of the two gradients (least-damped mode). The exact
+    gradient is measured on the one-variable problem only (its reverse-mode cost grows little
+    with the number of variables, its graph build more; not measured at 73)."""
     import time
 
     from rotornlp.analysis import solve_analysis
@@ -200,7 +202,8 @@ def benchmark_gradient(ply_deg: float = 8.5, step_deg: float = 0.0125) -> dict:
     return {"mode": worst["type"], "exact gradient, first call with its build (s)": t1 - t0,
             "exact gradient, second call (s)": t2 - t1,
             "central difference, one variable (s)": per_variable,
-            "central difference, 73 variables (s, projected)": 73 * per_variable,
-            "73-variable difference / exact second call": 73 * per_variable / (t2 - t1),
+            "central difference, 73 variables (s, projected from one)": 73 * per_variable,
+            "projected 73-variable difference / exact second call (1 variable)":
+                73 * per_variable / (t2 - t1),
             "relative difference of d Re / d ply": float(abs(fd - first[0].real) /
                                                          abs(first[0].real))}
