@@ -231,8 +231,10 @@ class ElasticWhirlModel:
         outs = [ca.substitute(o, ca.vertcat(*zero), ca.DM.zeros(ca.vertcat(*zero).numel()))
                 for o in outs]
         matrices = ca.Function("whirl_elastic_jacobians", [z] + pars, outs)
-        steady_r = cm.residual(z, self.structure)
-        newton = ca.Function("whirl_newton", [z] + pars, [steady_r, ca.jacobian(steady_r, z)])
+        # the trim's Newton Function (a numeric blade only: a symbolic one is never trimmed)
+        steady_r = cm.residual(z, self.structure) if self.parameters is None else None
+        newton = None if steady_r is None else ca.Function(
+            "whirl_newton", [z] + pars, [steady_r, ca.jacobian(steady_r, z)])
         lambda_f = cm.operating.airspeed / (cm.operating.omega * cm.geometry.radius)
         a_full = ca.vertcat(z[cm.layout.inflow],
                             ca.DM.zeros(inflow1.n_states - cm.layout.n_inflow))
