@@ -2,7 +2,7 @@
 lose it with elastic blades (results/whirl_elastic.md) re-solved with the elastic whirl rows
 of the stability constraint. Run from the repository root,
 
-    nice /work/venv/bin/python results/make_whirl_constraint.py [--resume|--cross-check|--collect]
+    nice /work/venv/bin/python results/make_whirl_constraint.py [--only a,b|--collect|--cross-check]
     python results/make_whirl_constraint.py --render   # whirl_constraint.md from the JSON
 
 Each case is the command line's own path,
@@ -89,6 +89,8 @@ def run_case(label, reference, overrides) -> dict:
     seconds = time.perf_counter() - t0
     row = {"label": label, "overrides": overrides + [CONSTRAINT], "exit_status": done.returncode,
            "seconds": seconds, "unconstrained_elastic": elastic_reference(reference)}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "row.json").write_text(json.dumps(row, indent=1))  # for --collect
     if not (out / "result.json").exists():
         row["note"] = done.stderr.strip().splitlines()[-1] if done.stderr else "no result"
         return row
@@ -164,7 +166,7 @@ def cross_check(row: dict) -> dict:
 
     def excess(ply_deg):
         design, analysis = analysed(ply_deg)
-        check = rows.evaluate(design, analysis)[3]
+        check = rows.evaluate(design, analysis)[1]
         evaluations.append({"ply_deg": float(ply_deg), "max_real_part": check["max_real_part"],
                             "mode": check["critical_mode"]})
         print(f"  cross-check: ply {ply_deg:.5f} deg, max Re {check['max_real_part']:+.6f}",
@@ -182,46 +184,56 @@ def cross_check(row: dict) -> dict:
 
 
 def compute(out, quick=False, argv=()):
-    """Every case, then the cross-check (``--resume``: the cases and cross-check already in
-    out/whirl_constraint.json are kept); ``--cross-check``: only the cross-check, on the
-    stored cases of out/whirl_constraint.json; ``--collect``: the cases' numbers again from
-    their runs' result.json (out/whirl_constraint/<case>/)."""
+    """Every case, then the cross-check. ``--only a,b``: only the cases whose label starts
+    with a or b (their runs' files in out/whirl_constraint/<case>/, row.json and
+    result.json; several processes can share the cases); ``--collect``: whirl_constraint.json
+    from those files, every case that has them, the stored cross-check kept;
+    ``--cross-check``: only the cross-check, on the stored cases."""
+    argv = list(argv)
     path = Path(out) / "whirl_constraint.json"
+    if "--only" in argv:
+        prefixes = argv[argv.index("--only") + 1].split(",")
+        for label, reference, overrides in cases():
+            if any(label.startswith(prefix) for prefix in prefixes):
+                print(label, flush=True)
+                run_case(label, reference, overrides)
+        return
     if "--collect" in argv:
-        data = json.loads(path.read_text())
-        references = {label: reference for label, reference, _ in cases()}
-        for row in data["cases"]:
-            row["unconstrained_elastic"] = elastic_reference(references[row["label"]])
-            run = RUNS / row["label"].split(",")[0].replace(" ", "_")
-            if (run / "result.json").exists():
-                collect(row, run)
+        previous = json.loads(path.read_text()) if path.exists() else {}
+        data = {"requirement_kt": None, "cases": [],
+                "cross_check": previous.get("cross_check")}
+        for label, _, _ in cases():
+            run = RUNS / label.split(",")[0].replace(" ", "_")
+            if (run / "row.json").exists():
+                row = json.loads((run / "row.json").read_text())
+                data["cases"].append(collect(row, run) if (run / "result.json").exists()
+                                     else row)
+        _requirement(data)
         path.write_text(json.dumps(data, indent=1))
         return
     if "--cross-check" in argv:
         data = json.loads(path.read_text())
-        for row in data["cases"]:  # one ply angle was stored as a number before _angles
-            for key in ("unconstrained", "constrained"):
-                if key in row:
-                    row[key]["ply_deg"] = _angles(row[key]["ply_deg"])
         data["cross_check"] = cross_check(data["cases"][0])
         path.write_text(json.dumps(data, indent=1))
         return
-    previous = json.loads(path.read_text()) if "--resume" in argv and path.exists() else {}
-    stored = {r["label"]: r for r in previous.get("cases", [])}
     data = {"requirement_kt": None, "cases": [], "cross_check": None}
     for label, reference, overrides in cases():
         print(label, flush=True)
-        row = stored[label] if label in stored else run_case(label, reference, overrides)
-        data["cases"].append(row)
-        at = (row.get("constrained") or {}).get("at_requirement") or {}
-        data["requirement_kt"] = at.get("airspeed_kt", data["requirement_kt"])
+        data["cases"].append(run_case(label, reference, overrides))
+        _requirement(data)
         path.write_text(json.dumps(data, indent=1))
-    first = data["cases"][0]
-    if first["label"] in stored and previous.get("cross_check"):  # --resume: its cross-check
-        data["cross_check"] = previous["cross_check"]
-    elif first.get("constrained"):
-        data["cross_check"] = cross_check(first)
+    if data["cases"][0].get("constrained"):
+        data["cross_check"] = cross_check(data["cases"][0])
     path.write_text(json.dumps(data, indent=1))
+
+
+def _requirement(data: dict) -> None:
+    """data["requirement_kt"] from the first case whose run has the elastic rows' check."""
+    for row in data["cases"]:
+        at = (row.get("constrained") or {}).get("at_requirement") or {}
+        if at.get("requirement_kt") is not None:
+            data["requirement_kt"] = at["requirement_kt"]
+            return
 
 
 def _kt(value, mode=None, first=None):

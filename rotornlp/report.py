@@ -168,9 +168,13 @@ def _stability_lines(result: dict, count: int = 3) -> list[str]:
                   f"requirement {'met' if elastic['stable'] else 'NOT met'}."]
     rows = stability.get("whirl_elastic")  # the linearized elastic whirl rows (issue 18)
     if rows:
-        lines += ["", f"Elastic-blade modes at the requirement airspeed {rows['airspeed_kt']:g} "
-                  f"kt (rows of the stability constraint): largest real part "
-                  f"{rows['max_real_part']:+.5f} 1/s ({rows['critical_mode']})."]
+        speeds = rows["airspeeds_kt"]
+        lines += ["", f"Elastic-blade modes at {len(speeds)} airspeeds {speeds[0]:g}-"
+                  f"{speeds[-1]:g} kt (rows of the stability constraint): largest real part "
+                  f"{rows['max_real_part']:+.5f} 1/s ({rows['critical_mode']}, "
+                  f"{rows['critical_airspeed_kt']:g} kt)"
+                  + (f"; no trim at {', '.join(f'{v:g}' for v in rows['untrimmed_kt'])} kt"
+                     if rows["untrimmed_kt"] else "") + "."]
     lines += placement_lines(stability.get("frequency_placement"))
     block = result.get("stability_constraint")
     if block:

@@ -1,8 +1,8 @@
 """The elastic whirl rows of the stability constraint (rotornlp.stability.whirl_constraint).
 
-* The re-trimmed eigenvalue gradient of the coupled elastic-blade / wing modes at the
-  requirement airspeed against central finite differences of the whole chain (blade
-  properties, whirl trim, sparse eigen-solve) in the ply angle.
+* The re-trimmed eigenvalue gradient of the coupled elastic-blade / wing modes at two of the
+  rows' airspeeds against central finite differences of the whole chain (blade properties,
+  whirl trim, sparse eigen-solve) in the ply angle.
 * The honesty rule: a constrained optimum whose rows are met at V_req but whose full airspeed
   sweep finds an instability is "unstable", not "optimal".
 """
@@ -40,35 +40,51 @@ def _at(problem, model, base, rows, ply_deg):
     return design, rows.evaluate(design, analysis)
 
 
+def test_rows_airspeeds_are_the_sweep_grid_up_to_the_requirement(ply_problem):
+    """100, 120, ..., 340 kt (the whirl block's sweep grid below 360 kt) and 360 kt."""
+    problem = ply_problem[0]
+    speeds = whirl_constraint.airspeeds_kt(problem.whirl_flutter)
+    assert speeds == [100.0 + 20.0 * k for k in range(13)] + [360.0]
+
+
 def test_whirl_eigenvalue_gradient_matches_finite_differences(ply_problem):
-    """d lambda / d ply of the two least-damped coupled modes at 360 kt (wing chord, wing
-    beam) against central differences with h = 0.0125 deg, each perturbed design re-analysed,
-    re-trimmed at 360 kt and its mode found by eigenvector correlation. The central
-    difference's error is O(h^2): on this case it falls 12-16x for every 4x smaller h (0.2,
-    0.05, 0.0125 deg: 1.8e-3, 1.5e-4, 1.0e-5 relative for the chord mode, 1.0e-2, 1.2e-3,
-    8.0e-5 for the beam mode), so 1e-3 relative is a bound on it with a margin of 10; the
-    trim's residual (1e-10) adds ~1e-7. The bilinear form must match the assembled pencil to
-    round-off (consistency < 1e-8)."""
+    """d lambda / d ply of the least-damped coupled modes at 360 kt (wing chord, wing beam)
+    and at 300 kt (one shared gradient build, the airspeed and thrust its extra parameters)
+    against central differences with h = 0.0125 deg, each perturbed design re-analysed,
+    re-trimmed and its mode found by eigenvector correlation. The central difference's error
+    is O(h^2): at 360 kt it falls 12-16x for every 4x smaller h (0.2, 0.05, 0.0125 deg:
+    1.8e-3, 1.5e-4, 1.0e-5 relative for the chord mode, 1.0e-2, 1.2e-3, 8.0e-5 for the beam
+    mode), so 1e-3 relative is a bound on it with a margin of 10; the trim's residual (1e-10)
+    adds ~1e-7. The bilinear form must match the assembled pencil to round-off (consistency
+    < 1e-8)."""
     problem, model, base = ply_problem
-    rows = ElasticWhirlRows(problem, model, base)
-    design, (system, modes, z, check) = _at(problem, model, base, rows, PLY_DEG)
-    assert check["airspeed_kt"] == problem.whirl_flutter.requirement_kt
-    worst = sorted(modes, key=lambda m: -m["real"])[:2]
-    assert {m["type"] for m in worst} == {"wing chord", "wing beam"}
-    values = rows.gradient().evaluate(system, [complex(m["real"], m["imag"]) for m in worst],
-                                      z, free_vector(problem, design))
+    speeds = (300.0, 360.0)
+    rows = ElasticWhirlRows(problem, model, base, airspeeds=list(speeds))
+    design, (entries, check) = _at(problem, model, base, rows, PLY_DEG)
+    assert check["requirement_kt"] == problem.whirl_flutter.requirement_kt
+    assert sorted(e["airspeed_kt"] for e in check["by_airspeed"]) == list(speeds)
     h_deg = 0.0125
-    plus = _at(problem, model, base, rows, PLY_DEG + h_deg)[1][1]
-    minus = _at(problem, model, base, rows, PLY_DEG - h_deg)[1][1]
-    for mode, (lam, gradient, consistency) in zip(worst, values, strict=True):
-        assert abs(lam - complex(mode["real"], mode["imag"])) < 1e-8 * abs(lam)
-        assert consistency < 1e-8
-        found = [max(side, key=lambda m: abs(np.vdot(m["shape"], mode["shape"])))
-                 for side in (plus, minus)]
-        assert all(abs(np.vdot(f["shape"], mode["shape"])) > 0.99 for f in found)
-        fd = (complex(found[0]["real"], found[0]["imag"]) -
-              complex(found[1]["real"], found[1]["imag"])) / (2 * np.radians(h_deg))
-        assert abs(fd - gradient[0]) < 1e-3 * abs(gradient[0]), (mode["type"], fd, gradient)
+    plus = _at(problem, model, base, rows, PLY_DEG + h_deg)[1][0]
+    minus = _at(problem, model, base, rows, PLY_DEG - h_deg)[1][0]
+    for speed, count in zip(speeds, (1, 2), strict=True):
+        system, modes, z = entries[whirl_constraint.key(speed)]
+        worst = sorted(modes, key=lambda m: -m["real"])[:count]
+        if speed == 360.0:
+            assert {m["type"] for m in worst} == {"wing chord", "wing beam"}
+        values = rows.gradient(whirl_constraint.key(speed)).evaluate(
+            system, [complex(m["real"], m["imag"]) for m in worst], z,
+            free_vector(problem, design))
+        for mode, (lam, gradient, consistency) in zip(worst, values, strict=True):
+            assert abs(lam - complex(mode["real"], mode["imag"])) < 1e-8 * abs(lam)
+            assert consistency < 1e-8
+            found = [max(side[whirl_constraint.key(speed)][1],
+                         key=lambda m: abs(np.vdot(m["shape"], mode["shape"])))
+                     for side in (plus, minus)]
+            assert all(abs(np.vdot(f["shape"], mode["shape"])) > 0.99 for f in found)
+            fd = (complex(found[0]["real"], found[0]["imag"]) -
+                  complex(found[1]["real"], found[1]["imag"])) / (2 * np.radians(h_deg))
+            assert abs(fd - gradient[0]) < 1e-3 * abs(gradient[0]), (speed, mode["type"], fd,
+                                                                     gradient)
 
 
 def test_a_failed_sweep_makes_a_constrained_optimum_unstable(ply_problem):

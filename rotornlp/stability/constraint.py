@@ -154,15 +154,15 @@ class Iterate:
     analysis: object
     check: dict
     systems: dict  # (condition, system) -> (LinearSystem, modes with shapes)
-    #: steady states of systems that are not the analysis's conditions (the elastic whirl
-    #: trim at the requirement airspeed, rotornlp.stability.whirl_constraint)
+    #: steady states of systems that are not the analysis's conditions, by system key (the
+    #: elastic whirl trims at the rows' airspeeds, rotornlp.stability.whirl_constraint)
     states: dict = field(default_factory=dict)
 
     @property
     def max_real_part(self) -> float:
         """Largest real part of every finite eigenvalue of the isolated-rotor systems (the
         listed modes and the ones above the listing limit: the post-check's verdict) and, with
-        the elastic whirl rows, of the coupled modes at the requirement airspeed."""
+        the elastic whirl rows, of the coupled modes at the rows' airspeeds."""
         listed = max(entry[1]["real"] for entry in self.all_modes())
         spectrum = [self.check[name]["max_real_part"] for name in {k[0] for k in self.systems}]
         return max([listed] + spectrum)
@@ -339,13 +339,13 @@ class StabilityConstraint:
                                 whirl=self.options.whirl, systems=systems,
                                 progress=self.progress, undamped=undamped,
                                 whirl_elastic=False if self.whirl_rows else None)
-        if self.whirl_rows is not None:  # the coupled modes at the requirement airspeed
-            self._say("  stability: elastic blades on the wing at the requirement airspeed")
-            key = whirl_constraint.KEY
-            system, modes, states[key[0]], check[key[0]] = self.whirl_rows.evaluate(
-                result.design, analysis)
-            systems[key] = (system, modes)
-            check["stable"] = bool(check["stable"] and check[key[0]]["stable"])
+        if self.whirl_rows is not None:  # the coupled modes at the rows' airspeeds
+            self._say("  stability: elastic blades on the wing up to the requirement airspeed")
+            entries, check[whirl_constraint.NAME] = self.whirl_rows.evaluate(result.design,
+                                                                             analysis)
+            for key, (system, modes, z) in entries.items():
+                systems[key], states[key] = (system, modes), z
+            check["stable"] = bool(check["stable"] and check[whirl_constraint.NAME]["stable"])
         return Iterate(result, analysis, check, systems, states)
 
     def verdict(self, iterate: Iterate) -> str | None:
@@ -360,7 +360,7 @@ class StabilityConstraint:
             return None
         iterate.check["stable"] = False
         speed, limit = sweep["flutter_speed_kt"], sweep["trim_limit_kt"]
-        return (f"the elastic whirl rows are met at {sweep['requirement_kt']:g} kt, but the "
+        return (f"the elastic whirl rows are met up to {sweep['requirement_kt']:g} kt, but the "
                 "sweep finds " + (f"{sweep['critical_mode']} unstable from {speed:.1f} kt"
                                   if speed is not None else f"no trim from {limit:g} kt"))
 
@@ -370,8 +370,8 @@ class StabilityConstraint:
 
     def gradient_function(self, key) -> EigenvalueGradient:
         """The (cached) eigenvalue gradient of one (condition, system)."""
-        if key == whirl_constraint.KEY:
-            return self.whirl_rows.gradient()
+        if key[0] == whirl_constraint.NAME:
+            return self.whirl_rows.gradient(key)
         if key not in self._gradients:
             name, system = key
             cm = self.model.conditions[name]
@@ -391,7 +391,7 @@ class StabilityConstraint:
         rows = []
         for key, mode_list in by_key.items():
             system = iterate.systems[key][0]
-            z = iterate.states[key[0]] if key[0] in iterate.states else \
+            z = iterate.states[key] if key in iterate.states else \
                 iterate.analysis.conditions[key[0]].z
             targets = [complex(m["real"], m["imag"]) for m in mode_list]
             values = self.gradient_function(key).evaluate(system, targets, z, d_k)

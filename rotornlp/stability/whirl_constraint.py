@@ -3,34 +3,40 @@
 The sequential linearized stability constraint (rotornlp.stability.constraint) linearizes the
 isolated-rotor eigenvalues about each optimum. With ``whirl_flutter.elastic_constraint`` it
 also linearizes the eigenvalues of the coupled elastic-blade / wing system of
-:mod:`rotornlp.stability.whirl_elastic` at the requirement airspeed V_req (the whirl block's
-altitude and rpm, the scheduled thrust T(V_req)):
+:mod:`rotornlp.stability.whirl_elastic` (the whirl block's altitude and rpm, the scheduled
+thrust T(V)) at every airspeed V_i of the whirl block's sweep grid below the requirement and
+at the requirement V_req itself (100, 120, ..., 340, 360 kt for the XV-15 file):
 
-    Re(lambda_j(d_k; V_req)) + g_j^T (d - d_k) <= mu_max - delta,    g_j = d Re(lambda_j)/d d,
+    Re(lambda_j(d_k; V_i)) + g_j^T (d - d_k) <= mu_max - delta,    g_j = d Re(lambda_j)/d d,
 
-the same rows, limit and margin as the isolated-rotor modes. g_j is the re-trimmed eigenvalue
-gradient of rotornlp.stability.linearize.EigenvalueGradient:
+the same rows, limit and margin as the isolated-rotor modes (the ``max_modes`` largest real
+parts of every system and airspeed). The requirement is a flutter speed >= V_req, i.e.
+stability at every V <= V_req: rows at the grid points also hold a mode that is unstable below
+V_req and stable again at it (a hump mode). g_j is the re-trimmed eigenvalue gradient of
+rotornlp.stability.linearize.EigenvalueGradient, built ONCE for all airspeeds with the
+extended parameter vector q = (d, V, T):
 
-* the bilinear form w^H (lam A(z, d) + B(z, d)) v of the coupled pencil, with A and B
+* the bilinear form w^H (lam A(z, q) + B(z, q)) v of the coupled pencil, with A and B
   assembled by ElasticWhirlModel.pencil on a blade that is a CasADi function of the free
   design: the beam's compliances, masses and twist, the autorotational inertia I_A (the
   gimbal spring (nu_beta^2 - 1) I_A Omega^2 and the rotor's disk inertia in the wing's
   stiffness) and the hub mass (the rotor mass minus the blades' distributed mass, in the
   wing's generalized mass); the same assembly as the eigen-analysis, so the form and the
   matrices agree to round-off (the ``consistency`` of each row);
-* dz/dd = -(dR/dz)^-1 dR/dd of the whirl trim R(z, d) = 0 at (V_req, T(V_req)) (thrust
-  trim: the collective is one of the unknowns z). T(V_req) is the fastest axial condition's
-  trimmed thrust scaled with dynamic pressure (rotornlp.stability.whirl.thrust_schedule);
-  that condition is trimmed to its C_T/sigma, so T does not depend on the design.
+* dz/dq = -(dR/dz)^-1 dR/dq of the whirl trim R(z, q) = 0 at (V_i, T(V_i)) (thrust trim:
+  the collective is one of the unknowns z); the design columns are the row's gradient.
+  T(V) is the fastest axial condition's trimmed thrust scaled with dynamic pressure
+  (rotornlp.stability.whirl.thrust_schedule); that condition is trimmed to its C_T/sigma, so
+  T does not depend on the design.
 
 The modes are those of the whirl check: |lambda| <= 4 Omega (the sparse shift-invert solver
 around i Omega), named wing beam / chord / torsion or blade flap / lag / torsion
 (collective | cyclic) by their kinetic energy.
 
-What the rows do not see, said plainly: the requirement is a flutter speed >= V_req, and the
-rows impose stability AT V_req only. A mode that is unstable below V_req and stable again at
-it (a hump mode) is missed, so a constrained optimum is judged by the full airspeed sweep of
-:func:`rotornlp.stability.whirl_elastic.elastic_whirl_flutter_check` (:meth:`verdict`); a
+What the rows do not see, said plainly: between the grid points (20 kt apart) a narrow
+instability can hide, and an airspeed at which the rotor cannot be trimmed has no row. The
+verdict of a constrained optimum is therefore the full airspeed sweep with its bisection
+(:func:`rotornlp.stability.whirl_elastic.elastic_whirl_flutter_check`, :meth:`verdict`); a
 sweep that fails makes the status "unstable", whatever the rows say.
 """
 
@@ -52,10 +58,23 @@ from rotornlp.stability.whirl_elastic import (
     thrust_of_airspeed,
 )
 
-#: the key of the coupled system in the sequential constraint's systems and checks
-KEY = ("whirl_elastic", "coupled")
+#: the name of the coupled systems in the sequential constraint's systems and checks; a
+#: system's key is (NAME, "coupled <V> kt")
+NAME = "whirl_elastic"
 #: the modes of the check: |lambda| <= MAX_PER_REV Omega (rotornlp.stability.whirl_elastic)
 MAX_PER_REV = 4.0
+
+
+def key(airspeed_kt: float) -> tuple[str, str]:
+    """The systems' key of the coupled system at one airspeed (kt)."""
+    return (NAME, f"coupled {airspeed_kt:g} kt")
+
+
+def airspeeds_kt(data) -> list[float]:
+    """The rows' airspeeds (kt): the sweep grid of the whirl block below the requirement, and
+    the requirement."""
+    grid = np.arange(data.sweep_min_kt, data.requirement_kt - 1e-9, data.sweep_step_kt)
+    return [float(v) for v in grid] + [float(data.requirement_kt)]
 
 
 def wanted(problem) -> bool:
@@ -65,98 +84,132 @@ def wanted(problem) -> bool:
 
 
 @dataclass
+class _AtAirspeed:
+    """The shared EigenvalueGradient at one airspeed: q = (d, V, T), the design columns."""
+
+    gradient: EigenvalueGradient
+    extra: np.ndarray
+    n_design: int
+
+    def evaluate(self, system, targets, z, design):
+        values = self.gradient.evaluate(system, targets, z, np.concatenate([design, self.extra]))
+        return [(lam, grad[: self.n_design], consistency) for lam, grad, consistency in values]
+
+
+@dataclass
 class ElasticWhirlRows:
-    """The coupled elastic-blade / wing modes at the requirement airspeed: evaluation at a
-    design and the eigenvalue gradient with respect to the free design (module docstring).
+    """The coupled elastic-blade / wing modes at the rows' airspeeds: evaluation at a design
+    and the eigenvalue gradient with respect to the free design (module docstring).
     problem: rotornlp.problem.Problem; model: its rotornlp.model.RotorModel; base: the design
     whose fixed groups the free vector completes (SandProblem.base)."""
 
     problem: object
     model: object
     base: object
+    airspeeds: list | None = None  # kt; default airspeeds_kt(the whirl block)
 
     def __post_init__(self):
         self.data = self.problem.whirl_flutter
         if self.data is None:
             raise ValueError("whirl_flutter.elastic_constraint needs a whirl_flutter block")
-        self.airspeed = float(self.data.requirement_kt * KT)
-        self.thrust = None
+        self.airspeeds_kt = [float(v) for v in self.airspeeds] if self.airspeeds else \
+            airspeeds_kt(self.data)
+        self.thrusts = None  # N at each airspeed (the schedule does not depend on the design)
         self._gradient = None
-        self._symbolic = None
 
-    def evaluate(self, design, analysis):
-        """(system, modes, z, check) at a numeric design and its steady-state analysis: the
-        trim z at V_req, the scaled coupled LinearSystem, its modes (|lambda| <= 4 Omega,
-        Im >= 0: real, imag, frequency_per_rev, type = the mode's name, shape = the unit
-        scaled eigenvector) and the check entry {airspeed_kt, thrust_N, max_real_part,
-        critical_mode, stable (max Re <= the stability limit)}."""
-        props = self.model.blade.properties(design)
-        whirl = elastic_whirl_model(self.problem, props, self.data)
-        thrust = float(thrust_of_airspeed(self.problem, analysis,
-                                          float(whirl.cm.operating.density))(self.airspeed))
-        if self.thrust is not None and abs(thrust - self.thrust) > 1e-9 * abs(self.thrust):
-            raise RuntimeError("the scheduled whirl thrust changed with the design: the "
-                               "gradient assumes it does not (module docstring)")
-        self.thrust = thrust
-        z = whirl.trim(self.airspeed, thrust, start_state(self.problem, analysis))
-        system = whirl.system(z, self.airspeed, thrust)
+    def _modes(self, whirl, system):
         lam, vectors = sparse_eigenvalues(system, whirl.omega, MAX_PER_REV)
         keep = (np.abs(lam) <= MAX_PER_REV * whirl.omega) & \
             (lam.imag >= -1e-9 * np.maximum(1.0, np.abs(lam)))
-        modes = []
-        for value, vector in zip(lam[keep], vectors[:, keep].T, strict=True):
-            modes.append({"real": float(value.real), "imag": float(abs(value.imag)),
-                          "frequency_per_rev": float(abs(value.imag) / whirl.omega),
-                          "type": whirl.name_mode(system, vector * system.scale),
-                          "shape": vector / np.linalg.norm(vector)})
-        worst = max(modes, key=lambda m: m["real"])
+        return [{"real": float(value.real), "imag": float(abs(value.imag)),
+                 "frequency_per_rev": float(abs(value.imag) / whirl.omega),
+                 "type": whirl.name_mode(system, vector * system.scale),
+                 "shape": vector / np.linalg.norm(vector)}
+                for value, vector in zip(lam[keep], vectors[:, keep].T, strict=True)]
+
+    def evaluate(self, design, analysis):
+        """(entries, check) at a numeric design and its steady-state analysis. entries:
+        {key(V): (scaled coupled LinearSystem, modes, trimmed z)} for every rows' airspeed V
+        at which the rotor trims (the trim warm-started along the airspeeds; modes with
+        |lambda| <= 4 Omega, Im >= 0: real, imag, frequency_per_rev, type = the mode's name,
+        shape = the unit scaled eigenvector). check: {requirement_kt, airspeeds_kt,
+        by_airspeed [{airspeed_kt, max_real_part, mode}], untrimmed_kt, max_real_part,
+        critical_mode, critical_airspeed_kt, stable (max Re <= the stability limit and every
+        airspeed trimmed)}."""
+        props = self.model.blade.properties(design)
+        whirl = elastic_whirl_model(self.problem, props, self.data)
+        schedule = thrust_of_airspeed(self.problem, analysis, float(whirl.cm.operating.density))
+        thrusts = [float(schedule(v * KT)) for v in self.airspeeds_kt]
+        if self.thrusts is not None and not np.allclose(thrusts, self.thrusts, rtol=1e-9):
+            raise RuntimeError("the scheduled whirl thrust changed with the design: the "
+                               "gradient assumes it does not (module docstring)")
+        self.thrusts = thrusts
+        entries, by_airspeed, untrimmed = {}, [], []
+        z = start_state(self.problem, analysis)
+        for v, thrust in zip(self.airspeeds_kt, thrusts, strict=True):
+            try:
+                z = whirl.trim(v * KT, thrust, z)
+            except RuntimeError:  # no trim here (said in the check; the sweep is the verdict)
+                untrimmed.append(v)
+                z = start_state(self.problem, analysis)
+                continue
+            system = whirl.system(z, v * KT, thrust)
+            modes = self._modes(whirl, system)
+            entries[key(v)] = (system, modes, z)
+            worst = max(modes, key=lambda m: m["real"])
+            by_airspeed.append({"airspeed_kt": v, "max_real_part": worst["real"],
+                                "mode": worst["type"]})
+        critical = max(by_airspeed, key=lambda e: e["max_real_part"])
         limit = self.problem.constraints.stability_max_real_part
-        check = {"airspeed_kt": self.data.requirement_kt, "thrust_N": thrust,
-                 "max_real_part": worst["real"], "critical_mode": worst["type"],
-                 "stable": bool(worst["real"] <= limit),
-                 "model": "elastic blades on the wing modes at the requirement airspeed "
+        check = {"requirement_kt": self.data.requirement_kt, "airspeeds_kt": self.airspeeds_kt,
+                 "by_airspeed": by_airspeed, "untrimmed_kt": untrimmed,
+                 "max_real_part": critical["max_real_part"], "critical_mode": critical["mode"],
+                 "critical_airspeed_kt": critical["airspeed_kt"],
+                 "stable": bool(critical["max_real_part"] <= limit and not untrimmed),
+                 "model": "elastic blades on the wing modes at the rows' airspeeds "
                           "(rotornlp.stability.whirl_constraint)"}
-        return system, modes, z, check
+        return entries, check
 
-    def _symbolic_model(self):
-        """The whirl model on a blade that is a CasADi function of the free design p."""
-        if self._symbolic is None:
-            p = ca.SX.sym("p", self.problem.design.n_design)
-            props = self.model.blade.properties(design_with_free(self.problem, self.base, p))
-            self._symbolic = elastic_whirl_model(self.problem, props, self.data, parameters=p)
-        return self._symbolic
+    def _build(self) -> EigenvalueGradient:
+        """One EigenvalueGradient for every airspeed, q = (d, V, T) (module docstring)."""
+        n = self.problem.design.n_design
+        p = ca.SX.sym("p", n)
+        props = self.model.blade.properties(design_with_free(self.problem, self.base, p))
+        whirl = elastic_whirl_model(self.problem, props, self.data, parameters=p)
+        cm = whirl.cm
 
-    def gradient(self) -> EigenvalueGradient:
-        """The EigenvalueGradient of the coupled pencil at V_req (built on the first call,
-        after an :meth:`evaluate` has fixed the thrust)."""
+        def bilinear(z, q, lam, v, w):
+            a_mat, b_mat = whirl.pencil(z, q[n], q[n + 1], q[:n])
+            (lr, li), (vr, vi), (wr, wi) = lam, v, w
+            a_vr, a_vi = ca.mtimes(a_mat, vr), ca.mtimes(a_mat, vi)
+            y_re = lr * a_vr - li * a_vi + ca.mtimes(b_mat, vr)
+            y_im = lr * a_vi + li * a_vr + ca.mtimes(b_mat, vi)
+            return ca.vertcat(ca.dot(wr, y_re) + ca.dot(wi, y_im),
+                              ca.dot(wr, y_im) - ca.dot(wi, y_re))
+
+        def residual(z, q):
+            r = cm.residual(z, whirl.structure)
+            return ca.substitute([r], [whirl.speed, whirl.thrust, whirl.parameters],
+                                 [q[n], q[n + 1], q[:n]])[0]
+
+        return EigenvalueGradient(bilinear, residual, cm.layout.n_states, n + 2)
+
+    def gradient(self, system_key) -> _AtAirspeed:
+        """The eigenvalue gradient of the coupled system of ``system_key`` (key(V)) with
+        respect to the free design (the shared Functions are built on the first call, after
+        an :meth:`evaluate` has fixed the thrusts)."""
+        if self.thrusts is None:
+            raise RuntimeError("ElasticWhirlRows.gradient before evaluate")
         if self._gradient is None:
-            if self.thrust is None:
-                raise RuntimeError("ElasticWhirlRows.gradient before evaluate")
-            whirl = self._symbolic_model()
-            cm = whirl.cm
-            speed, thrust = self.airspeed, self.thrust
-
-            def bilinear(z, p, lam, v, w):
-                a_mat, b_mat = whirl.pencil(z, speed, thrust, p)
-                (lr, li), (vr, vi), (wr, wi) = lam, v, w
-                a_vr, a_vi = ca.mtimes(a_mat, vr), ca.mtimes(a_mat, vi)
-                y_re = lr * a_vr - li * a_vi + ca.mtimes(b_mat, vr)
-                y_im = lr * a_vi + li * a_vr + ca.mtimes(b_mat, vi)
-                return ca.vertcat(ca.dot(wr, y_re) + ca.dot(wi, y_im),
-                                  ca.dot(wr, y_im) - ca.dot(wi, y_re))
-
-            def residual(z, p):
-                r = cm.residual(z, whirl.structure)
-                return ca.substitute([r], [whirl.speed, whirl.thrust, whirl.parameters],
-                                     [ca.SX(speed), ca.SX(thrust), p])[0]
-
-            self._gradient = EigenvalueGradient(bilinear, residual, cm.layout.n_states,
-                                                self.problem.design.n_design)
-        return self._gradient
+            self._gradient = self._build()
+        v = next(a for a in self.airspeeds_kt if key(a) == tuple(system_key))
+        thrust = self.thrusts[self.airspeeds_kt.index(v)]
+        return _AtAirspeed(self._gradient, np.array([v * KT, thrust]),
+                           self.problem.design.n_design)
 
     def verdict(self, design, analysis) -> dict:
         """The full airspeed sweep of the elastic model (the problem's whirl_flutter block):
-        the honest verdict of a design whose rows are met at V_req."""
+        the honest verdict of a design whose rows are met."""
         props = self.model.blade.properties(design)
         return elastic_whirl_flutter_check(self.problem, props, analysis, self.data)
 
@@ -179,20 +232,22 @@ def benchmark_gradient(ply_deg: float = 8.5, step_deg: float = 0.0125) -> dict:
     problem = load_problem("problems/xv15.yaml", ["design.study=ply"])
     model = RotorModel(problem)
     base = baseline_design(problem)
-    rows = ElasticWhirlRows(problem, model, base)
+    requirement = problem.whirl_flutter.requirement_kt
+    rows = ElasticWhirlRows(problem, model, base, airspeeds=[requirement])
 
     def at(deg):
         design = design_with_free(problem, base, np.array([np.radians(deg)]))
-        return design, rows.evaluate(design, solve_analysis(problem, design, model))
+        entries, _ = rows.evaluate(design, solve_analysis(problem, design, model))
+        return design, entries[key(requirement)]
 
-    design, (system, modes, z, _) = at(ply_deg)
+    design, (system, modes, z) = at(ply_deg)
     worst = max(modes, key=lambda m: m["real"])
     target = complex(worst["real"], worst["imag"])
     d0 = free_vector(problem, design)
     t0 = time.perf_counter()
-    _, first, _ = rows.gradient().evaluate(system, [target], z, d0)[0]
+    _, first, _ = rows.gradient(key(requirement)).evaluate(system, [target], z, d0)[0]
     t1 = time.perf_counter()
-    rows.gradient().evaluate(system, [target], z, d0)
+    rows.gradient(key(requirement)).evaluate(system, [target], z, d0)
     t2 = time.perf_counter()
     sides = [at(ply_deg + s * step_deg)[1][1] for s in (1, -1)]
     t3 = time.perf_counter()

@@ -354,7 +354,8 @@ class ElasticWhirlModel:
     def _assemble(self, m, d11, airspeed):
         """(A, B, steady hub load) of the coupled system A s' + B s = 0 (unscaled) from the
         blade Jacobian blocks ``m`` (names of :meth:`_build`) and the m = 1 inflow damping
-        d11 at a numeric airspeed (m/s): DM, or SX when the blocks are symbolic (the same
+        d11 at the airspeed (m/s, a number or a symbol): DM, or SX when the blocks are
+        symbolic (the same
         assembly for the eigen-analysis and for the eigenvalue gradient of
         rotornlp.stability.whirl_constraint). The steady load is the Q blades' hub force
         and moment (6-vector, shaft frame)."""
@@ -364,7 +365,7 @@ class ElasticWhirlModel:
         phi_l, k1 = ca.DM(f["phi"]), ca.DM(f["k1"])
         phi_w, rot, m_s, c_s, k_s = self._wing()
         n_w = phi_w.shape[1]
-        u_q = airspeed * SKEW_X @ rot  # u = u_q q + u_qd q_dot
+        u_q = SKEW_X @ rot  # u = airspeed u_q q + u_qd q_dot (airspeed a number or a symbol)
         u_qd = phi_w
         sl = self._sizes()
         n = sl[-1].stop
@@ -375,7 +376,7 @@ class ElasticWhirlModel:
         # collective blade
         a_mat[c0, c0] = m["a0"]
         b_mat[c0, c0] = m["b0"]
-        b_mat[c0, iq] = mt(m["gv0"], ca.DM(P0 @ u_q))
+        b_mat[c0, iq] = airspeed * mt(m["gv0"], ca.DM(P0 @ u_q))
         b_mat[c0, iqd] = mt(m["gv0"], ca.DM(P0 @ u_qd)) + mt(m["gw0"], ca.DM(P0 @ rot))
         # cyclic blades, fixed frame
         for row, own, other, sign, proj, inflow in ((cc, cc, cs, 1.0, PC, ia),
@@ -384,7 +385,7 @@ class ElasticWhirlModel:
             b_mat[row, own] = m["b"]
             b_mat[row, other] = sign * omega * m["a"]
             b_mat[row, inflow] = mt(m["bl"], phi_l)
-            b_mat[row, iq] = mt(m["gv"], ca.DM(proj @ u_q))
+            b_mat[row, iq] = airspeed * mt(m["gv"], ca.DM(proj @ u_q))
             b_mat[row, iqd] = mt(m["gv"], ca.DM(proj @ u_qd)) + mt(m["gw"], ca.DM(proj @ rot))
         for row, own, other, sign, proj in ((ia, cc, cs, 1.0, PC), (ib, cs, cc, -1.0, PS)):
             a_mat[row, own] = -0.5 * m["td"]
@@ -392,7 +393,7 @@ class ElasticWhirlModel:
             b_mat[row, own] = -0.5 * m["tx"]
             b_mat[row, other] = -0.5 * sign * omega * m["td"]
             b_mat[row, row] = d11 - 0.5 * mt(m["tl"], phi_l)
-            b_mat[row, iq] = -0.5 * mt(m["tv"], ca.DM(proj @ u_q))
+            b_mat[row, iq] = -0.5 * airspeed * mt(m["tv"], ca.DM(proj @ u_q))
             b_mat[row, iqd] = -0.5 * (mt(m["tv"], ca.DM(proj @ u_qd)) +
                                       mt(m["tw"], ca.DM(proj @ rot)))
         # wing: q' = q_dot; M q_dot' + C q_dot + K q - Q_hub = 0
@@ -428,9 +429,9 @@ class ElasticWhirlModel:
 
     def pencil(self, z, airspeed, thrust, p=None):
         """(A, B) of the coupled system as CasADi expressions of the steady state z (symbol)
-        and, for a symbolic blade, of the design p (default the symbol ``parameters``) at a
-        numeric airspeed (m/s) and thrust (N): the matrices of :meth:`matrices`, for the
-        eigenvalue gradient."""
+        and, for a symbolic blade, of the design p (default the symbol ``parameters``) at
+        the airspeed (m/s) and thrust (N), numbers or symbols: the matrices of
+        :meth:`matrices`, for the eigenvalue gradient."""
         if self._functions is None:
             self._build()
         f = self._functions
