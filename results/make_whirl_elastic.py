@@ -447,7 +447,8 @@ def discussion(base, rows, setup):
         + ". Here the elastic model is a post-check with the honesty rules of the "
         "isolated-rotor modes (whirl_flutter.elastic_blades: a boundary below the requirement "
         "makes the status unstable); with whirl_flutter.elastic_constraint its modes at the "
-        "requirement airspeed are linearized rows of the sequential stability constraint"
+        "sweep grid's airspeeds up to the requirement are linearized rows of the sequential "
+        "stability constraint"
         + (f", and what keeping {req:g} kt costs the designs below it is results/"
            "whirl_constraint.md." if below else ".")
         + (" Not evaluated: " + "; ".join(f"{r['label']} ({r['note']})" for r in rows
