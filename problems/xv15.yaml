@@ -398,10 +398,11 @@ whirl_flutter:
   # (rotornlp.stability.whirl_elastic, ~2-3 min); false keeps the paper's rigid-blade check only.
   elastic_blades: false
   # ASSUMPTION (a setting): with constraints.stability.enforce, true makes the elastic-blade
-  # modes at requirement_kt linearized rows of the sequential stability constraint
-  # (rotornlp.stability.whirl_constraint; implies elastic_blades). Off in the main job: its
-  # optimum keeps the requirement without it (results/whirl_elastic.md), and the rows cost a
-  # trim and an eigen-analysis at 360 kt per re-solve; results/whirl_constraint.md uses it.
+  # modes at the sweep's airspeeds up to requirement_kt (min, min + step, ..., requirement)
+  # linearized rows of the sequential stability constraint (rotornlp.stability.
+  # whirl_constraint; implies elastic_blades). Off in the main job: its optimum keeps the
+  # requirement without it (results/whirl_elastic.md), and the rows cost 14 trims and
+  # eigen-analyses per re-solve; results/whirl_constraint.md uses it.
   elastic_constraint: false
   # ASSUMPTION: the sweep that finds the lowest flutter speed (bisection to the tolerance);
   # the maximum 600 kt is 1.67 x the requirement.

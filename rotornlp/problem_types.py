@@ -272,8 +272,8 @@ class WhirlFlutter:
     semispan: float
     modes: tuple[WingMode, ...]
     elastic_blades: bool = False  # also the elastic-blade post-check (stability.whirl_elastic)
-    #: the elastic-blade modes at the requirement airspeed as linearized rows of the sequential
-    #: stability constraint (stability.whirl_constraint; with constraints.stability.enforce)
+    #: the elastic-blade modes at the sweep's airspeeds up to the requirement as linearized rows
+    #: of the sequential stability constraint (stability.whirl_constraint; with enforce)
     elastic_constraint: bool = False
 
     @property

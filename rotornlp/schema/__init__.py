@@ -407,9 +407,9 @@ def _whirl_flutter() -> Section:
                                 note=_ATMOSPHERE),
         "elastic_blades": boolean("also the elastic-blade post-check", default=False),
         "elastic_constraint": boolean(
-            "with constraints.stability.enforce: the elastic-blade modes at the requirement "
-            "airspeed are linearized rows of the sequential stability constraint (implies the "
-            "elastic-blade post-check)", default=False),
+            "with constraints.stability.enforce: the elastic-blade modes at the sweep's "
+            "airspeeds up to the requirement are linearized rows of the sequential stability "
+            "constraint (implies the elastic-blade post-check)", default=False),
         "airspeed_sweep_kt": Section("the airspeed sweep of the check", {
             "min": number("first airspeed", "kt", gt=0.0),
             "max": number("last airspeed (> min)", "kt", gt=0.0),
