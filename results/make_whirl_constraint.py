@@ -321,7 +321,7 @@ def render(data) -> str:
         "no stability row was needed (the optimum is stable at the rows' airspeeds and as "
         "an isolated rotor); the full sweep is the verdict" if row.get("constrained") else
         row.get("note", "no result"))) for row in data["cases"]]
-    lines += ["", "The rows impose stability at the grid's airspeeds (20 kt apart) only: a "
+    lines += ["", "The rows impose stability at the grid's airspeeds only: a "
               "narrow instability between two of them, or an airspeed without a trim, is "
               "outside what they can see, so the full sweep (with its bisection) of the result "
               "is the verdict, and a design it finds unstable is `unstable` whatever the rows "
