@@ -159,6 +159,9 @@ class ElasticWhirlRows:
             worst = max(modes, key=lambda m: m["real"])
             by_airspeed.append({"airspeed_kt": v, "max_real_part": worst["real"],
                                 "mode": worst["type"]})
+        if not by_airspeed:
+            raise RuntimeError("elastic whirl rows: the rotor trims at none of the airspeeds "
+                               f"{self.airspeeds_kt[0]:g}-{self.airspeeds_kt[-1]:g} kt")
         critical = max(by_airspeed, key=lambda e: e["max_real_part"])
         limit = self.problem.constraints.stability_max_real_part
         check = {"requirement_kt": self.data.requirement_kt, "airspeeds_kt": self.airspeeds_kt,
