@@ -53,7 +53,6 @@ from rotornlp.stability.whirl import KT
 from rotornlp.stability.whirl_elastic import (
     elastic_whirl_flutter_check,
     elastic_whirl_model,
-    sparse_eigenvalues,
     start_state,
     thrust_of_airspeed,
 )
@@ -117,16 +116,6 @@ class ElasticWhirlRows:
         self.thrusts = None  # N at each airspeed (the schedule does not depend on the design)
         self._gradient = None
 
-    def _modes(self, whirl, system):
-        lam, vectors = sparse_eigenvalues(system, whirl.omega, MAX_PER_REV)
-        keep = (np.abs(lam) <= MAX_PER_REV * whirl.omega) & \
-            (lam.imag >= -1e-9 * np.maximum(1.0, np.abs(lam)))
-        return [{"real": float(value.real), "imag": float(abs(value.imag)),
-                 "frequency_per_rev": float(abs(value.imag) / whirl.omega),
-                 "type": whirl.name_mode(system, vector * system.scale),
-                 "shape": vector / np.linalg.norm(vector)}
-                for value, vector in zip(lam[keep], vectors[:, keep].T, strict=True)]
-
     def evaluate(self, design, analysis):
         """(entries, check) at a numeric design and its steady-state analysis. entries:
         {key(V): (scaled coupled LinearSystem, modes, trimmed z)} for every rows' airspeed V
@@ -153,8 +142,11 @@ class ElasticWhirlRows:
                 untrimmed.append(v)
                 z = start_state(self.problem, analysis)
                 continue
-            system = whirl.system(z, v * KT, thrust)
-            modes = self._modes(whirl, system)
+            listed, system = whirl.eigenmodes(z, v * KT, thrust, MAX_PER_REV,
+                                              include_shapes=True)
+            modes = [{"real": m["real"], "imag": m["imag"],
+                      "frequency_per_rev": m["imag"] / whirl.omega, "type": m["name"],
+                      "shape": m["shape"]} for m in listed]
             entries[key(v)] = (system, modes, z)
             worst = max(modes, key=lambda m: m["real"])
             by_airspeed.append({"airspeed_kt": v, "max_real_part": worst["real"],

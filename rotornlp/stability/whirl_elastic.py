@@ -474,11 +474,13 @@ class ElasticWhirlModel:
         return LinearSystem(a_s, b_s, scale, blocks, self.omega, self.cm.geometry.radius,
                             name="whirl_elastic", frame="fixed", rows=rows, info=layout)
 
-    def eigenmodes(self, z, airspeed, thrust, max_per_rev=4.0, named: int | None = None):
+    def eigenmodes(self, z, airspeed, thrust, max_per_rev=4.0, named: int | None = None,
+                   include_shapes: bool = False):
         """Eigenvalues with |lambda| <= max_per_rev Omega (fixed frame; complex pairs once),
         sorted by frequency. The ``named`` least-stable ones (all if None) carry the name of
         :meth:`name_mode` from their eigenvector (inverse iteration on lambda A + B); the
-        others are named None. Returns (modes, system)."""
+        others are named None. ``include_shapes``: also "shape", the unit eigenvector of the
+        scaled system (for tracking a mode by correlation). Returns (modes, system)."""
         system = self.system(z, airspeed, thrust)
         lam, vectors = sparse_eigenvalues(system, self.omega, max_per_rev)
         keep = (np.abs(lam) <= max_per_rev * self.omega) & \
@@ -491,6 +493,9 @@ class ElasticWhirlModel:
         order = sorted(range(len(out)), key=lambda k: -out[k]["real"])
         for k in order[: len(out) if named is None else named]:
             out[k]["name"] = self.name_mode(system, vectors[:, k] * system.scale)
+        if include_shapes:
+            for k, mode in enumerate(out):
+                mode["shape"] = vectors[:, k] / np.linalg.norm(vectors[:, k])
         return sorted(out, key=lambda m_: m_["imag"]), system
 
     def name_mode(self, system, vector) -> str:
