@@ -38,22 +38,27 @@ class ConstraintBlock:
 class ConstraintRows:
     """The constraint blocks of rotornlp.nlp.SandProblem (module docstring)."""
 
+    def residual_rows(self, name: str, cm, state, structure, target):
+        """The scaled residual rows R_c / r_scale of condition ``name`` (SX or MX): ``cm``
+        its ConditionModel, ``state`` its unknowns z_c, ``target`` the trim target (the NLP
+        parameter). The trim row R_trim = C_T/sigma - k target (or collective - target) is
+        the last row (rotornlp.rotor; k = 1, or 1/(rho pi R^2 (Omega R)^2 sigma) for thrust
+        trim); the built target is swapped for the parameter."""
+        r = cm.residual(state, structure)
+        change = self._built_targets[name][1] - target
+        if cm.operating.trim == "thrust":
+            change = change * cm.trim_target_factor()
+        r[-1] = r[-1] + change
+        return r / ca.DM(self.r_scales[name])
+
     def _constraint_blocks(self, design, states, blade_props) -> list[ConstraintBlock]:
         p, model = self.problem, self.model
         c = p.constraints
         n = p.n_elements
         blocks = []
         for name in self.condition_names:
-            cm = self.condition_models[name]
-            r = cm.residual(states[name], blade_props.structure)
-            # the trim row R_trim = C_T/sigma - k target (or collective - target) is the last
-            # row (rotornlp.rotor; k = 1, or 1/(rho pi R^2 (Omega R)^2 sigma) for thrust
-            # trim); the built target is swapped for the parameter
-            change = self._built_targets[name][1] - self._p[f"target_{name}"]
-            if cm.operating.trim == "thrust":
-                change = change * cm.trim_target_factor()
-            r[-1] = r[-1] + change
-            r = r / ca.DM(self.r_scales[name])
+            r = self.residual_rows(name, self.condition_models[name], states[name],
+                                   blade_props.structure, self._p[f"target_{name}"])
             m = r.numel()
             blocks.append(ConstraintBlock(f"residual_{name}", r, np.zeros(m), np.zeros(m),
                                           self.r_scales[name], "equality",

@@ -50,7 +50,11 @@ import numpy as np
 
 from rotornlp.aero.airfoil import angle_of_attack, section_loads
 from rotornlp.aero.inflow import PetersHe
-from rotornlp.aero.sections import loads_from_coefficients, section_data_loads
+from rotornlp.aero.sections import (
+    SectionCoefficients,
+    loads_from_coefficients,
+    section_data_loads,
+)
 from rotornlp.aero.tip_loss import TIP_LOSS_MODELS, blade_inflow
 from rotornlp.beam.kinematics import blade_section_orientation, rotation_matrix
 from rotornlp.beam.model import Beam, BeamProperties, ExternalLoads
@@ -118,24 +122,49 @@ class Airfoil:
     def loads(self, r_R, W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, sound_speed):
         """Section loads (f1, f2, f3, m1, m2, m3) per unit span in B about the quarter chord
         at station r_R (N/m, N m/m), by the chosen model."""
+        key, values = self.station_parameters(r_R)
+        return self.parametric_loads(key, values, W2, W3, Omega1, Vdot3, Omegadot1, rho,
+                                     chord, sound_speed)
+
+    def station_parameters(self, r_R: float) -> tuple[tuple, list]:
+        """(key, values) of the section model at station r_R: ``values`` the numbers that vary
+        along the span (section data: the blended SectionCoefficients.NUMERIC fields), ``key``
+        the rest. Stations with one key share one CasADi Function of the point loads
+        (ConditionModel), their values an input of it."""
         if self.model == "thin_airfoil":
+            return ("thin_airfoil",), []
+        if self.model == "section_data":
+            coeffs = self.sections.at_station(r_R)
+            return (("section_data", coeffs.stall_sharpness),
+                    [float(getattr(coeffs, f)) for f in SectionCoefficients.NUMERIC])
+        if self.model == "c81":
+            return ("c81", float(r_R)), []
+        raise ValueError(f"unknown airfoil model {self.model!r}; one of {AIRFOIL_MODELS}")
+
+    def parametric_loads(self, key: tuple, values, W2, W3, Omega1, Vdot3, Omegadot1, rho,
+                         chord, sound_speed):
+        """:meth:`loads` of the stations of ``key`` with their ``values`` (numbers or CasADi
+        symbols; :meth:`station_parameters`)."""
+        if key[0] == "thin_airfoil":
             return section_loads(
                 W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, self.lift_slope, self.cd0,
                 sound_speed=sound_speed, mach_cap=self.mach_cap,
                 compressibility=self.compressibility,
             )
         speed_of_sound = sound_speed if self.compressibility else None
-        if self.model == "section_data":
+        if key[0] == "section_data":
+            fields = dict(zip(SectionCoefficients.NUMERIC,
+                              [values[j] for j in range(len(SectionCoefficients.NUMERIC))],
+                              strict=True))
+            coeffs = SectionCoefficients(name="station", stall_sharpness=key[1], **fields)
             return section_data_loads(
-                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, self.sections.at_station(r_R),
+                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, coeffs,
                 sound_speed=speed_of_sound, mach_cap=self.mach_cap,
             )
-        if self.model == "c81":
-            return loads_from_coefficients(
-                W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, speed_of_sound,
-                self.tables.coefficients_at(r_R, self.lift_slope, self.mach_cap),
-            )
-        raise ValueError(f"unknown airfoil model {self.model!r}; one of {AIRFOIL_MODELS}")
+        return loads_from_coefficients(
+            W2, W3, Omega1, Vdot3, Omegadot1, rho, chord, speed_of_sound,
+            self.tables.coefficients_at(key[1], self.lift_slope, self.mach_cap),
+        )
 
 
 @dataclass
@@ -251,25 +280,126 @@ class ConditionModel:
         )
 
     # ---- aerodynamics --------------------------------------------------------------------
-    def _point_kinematics(self, parts, props, point: _QuadraturePoint, xdot_parts=None,
-                          frame_rate=None):
-        """Relative wind W_B, Omega_B, and C^{aB} at a quadrature point (SX/DM). frame_rate:
-        the angular velocity of frame a (default Omega a3)."""
-        i = point.element
-        theta_bar = (parts["theta"][:, i] + parts["theta"][:, i + 1]) / 2
-        c_aB = rotation_matrix(theta_bar).T @ props.orientations[i]
+    def _section_kinematics(self, th_l, th_r, u_l, u_r, vel, angvel, c_ab, length, xi,
+                            omega_a, ud_l=None, ud_r=None):
+        """Relative wind V_B, Omega_B and C^{aB} at position xi of an element (module
+        docstring; SX/MX/DM). omega_a: the angular velocity of frame a; ud_l, ud_r: the end
+        displacement rates (dynamic problem) or None."""
+        c_aB = rotation_matrix((th_l + th_r) / 2).T @ c_ab
         c_Ba = c_aB.T
+        chord_vector = length * ca.DM(self.blade_axis()) + (u_r - u_l)
+        v_b = vel + c_Ba @ ca.cross(omega_a, (xi - 0.5) * chord_vector)
+        if ud_l is not None:
+            v_b = v_b + c_Ba @ ((xi - 0.5) * (ud_r - ud_l))
+        return v_b, angvel, c_aB
+
+    def _point_kinematics(self, parts, props, point: _QuadraturePoint, frame_rate=None):
+        """:meth:`_section_kinematics` at a point of the steady state (parts: Beam.unpack)."""
+        i = point.element
         omega_a = ca.vertcat(0, 0, self.operating.omega) if frame_rate is None else \
             ca.vertcat(*[frame_rate[k] for k in range(3)])
-        chord_vector = props.lengths[i] * ca.DM(self.blade_axis()) + (
-            parts["u"][:, i + 1] - parts["u"][:, i]
-        )
-        offset = (point.xi - 0.5) * chord_vector
-        v_b = parts["V"][:, i] + c_Ba @ ca.cross(omega_a, offset)
-        if xdot_parts is not None:
-            v_b = v_b + c_Ba @ ((point.xi - 0.5) * (xdot_parts["u"][:, i + 1] -
-                                                    xdot_parts["u"][:, i]))
-        return v_b, parts["Omega"][:, i], c_aB
+        return self._section_kinematics(
+            parts["theta"][:, i], parts["theta"][:, i + 1], parts["u"][:, i],
+            parts["u"][:, i + 1], parts["V"][:, i], parts["Omega"][:, i],
+            props.orientations[i], props.lengths[i], point.xi, omega_a)
+
+    # ---- the loads of the quadrature points: one CasADi Function per section key ---------
+    def _point_function(self, key: tuple, n_values: int, dynamic: bool) -> ca.Function:
+        """The aerodynamics of one quadrature point as an SX Function (built once per key and
+        kind, and mapped over the points of that key by :meth:`_point_loads`):
+
+            (th_l, th_r, u_l, u_r, V, Omega, c_ab (9), a, omega_a, operating, extra,
+             constants [, ud_l, ud_r, Vdot, Omegadot]) -> (f_a, m_a, wind, lambda, alpha)
+
+        operating = [Omega R (m/s), lambda_f, rho (kg/m^3), speed of sound (m/s)];
+        constants = [xi, element length (m), r/R, chord (m), section values]; extra: the
+        extra inflow (stability stage). f_a, m_a: the section loads in frame a (N/m,
+        N m/m); wind: W_B (m/s); lambda: the blade-local inflow; alpha: the steady angle of
+        attack atan2 of W_B (rad). Called with SX arguments the Function is inlined (the
+        flat graph of the analysis paths); with MX arguments (the SAND NLP) it stays one
+        node whose derivatives CasADi builds once."""
+        g, af = self.geometry, self.airfoil
+        sym = ca.SX.sym
+        th_l, th_r, u_l, u_r = sym("th_l", 3), sym("th_r", 3), sym("u_l", 3), sym("u_r", 3)
+        vel, angvel, c_ab9 = sym("V", 3), sym("W", 3), sym("c_ab", 9)
+        a, omega_a = sym("a", self.layout.n_inflow), sym("omega_a", 3)
+        operating, extra = sym("operating", 4), sym("extra")
+        constants = sym("constants", 4 + n_values)
+        inputs = [th_l, th_r, u_l, u_r, vel, angvel, c_ab9, a, omega_a, operating, extra,
+                  constants]
+        xi, length, r_bar, chord = (constants[k] for k in range(4))
+        omega_r, lambda_f, rho, sound_speed = (operating[k] for k in range(4))
+        c_ab = ca.reshape(c_ab9, 3, 3)
+        rates = [sym(n, 3) for n in ("ud_l", "ud_r", "Vd", "Wd")] if dynamic else None
+        v_b, w_b, c_aB = self._section_kinematics(
+            th_l, th_r, u_l, u_r, vel, angvel, c_ab, length, xi, omega_a,
+            *(rates[:2] if dynamic else ()))
+        lam = blade_inflow(self.inflow.induced_inflow(a, r_bar) + extra, r_bar, lambda_f,
+                           g.blades, self.tip_loss)
+        wind = v_b + lam * omega_r * (c_aB.T @ ca.DM([0, 0, 1]))
+        if dynamic:
+            inputs += rates
+            vdot3 = rates[2][2] - (xi - 0.5) * length * rates[3][1]
+            wdot1 = rates[3][0]
+        else:
+            vdot3, wdot1 = 0, 0
+        f1, f2, f3, m1, m2, m3 = af.parametric_loads(
+            key, constants[4:], wind[1], wind[2], w_b[0], vdot3, wdot1, rho, chord,
+            sound_speed)
+        outputs = [c_aB @ ca.vertcat(f1, f2, f3), c_aB @ ca.vertcat(m1, m2, m3), wind, lam,
+                   angle_of_attack(wind[1], wind[2])]
+        return ca.Function("point_loads_dynamic" if dynamic else "point_loads", inputs,
+                           outputs)
+
+    def _point_groups(self, dynamic: bool) -> list:
+        """[(point indices, mapped Function, constants (n_c x n_k))]: the quadrature points
+        grouped by section key (Airfoil.station_parameters), each group's Function mapped."""
+        cache = self.__dict__.setdefault("_point_group_cache", {})
+        if dynamic in cache:
+            return cache[dynamic]
+        g = self.geometry
+        groups: dict = {}
+        for k, point in enumerate(self._quadrature):
+            key, values = self.airfoil.station_parameters(point.radius / g.radius)
+            column = [point.xi, g.element_lengths[point.element], self._radial(point),
+                      float(g.chord(point.radius / g.radius))] + list(values)
+            groups.setdefault(key, []).append((k, column))
+        built = []
+        for key, members in groups.items():
+            columns = np.array([c for _, c in members], dtype=float).T
+            fn = self._point_function(key, columns.shape[0] - 4, dynamic)
+            built.append(([k for k, _ in members], fn.map(len(members)), ca.DM(columns)))
+        cache[dynamic] = built
+        return built
+
+    def _point_loads(self, parts, props, a, frame_rate=None, xdot_parts=None,
+                     extra_inflow=None) -> list:
+        """[f_a, m_a, wind, lambda, alpha] of every quadrature point (columns in point
+        order; :meth:`_point_function`, mapped per section key)."""
+        op, g = self.operating, self.geometry
+        omega_a = ca.vertcat(0, 0, op.omega) if frame_rate is None else \
+            ca.vertcat(*[frame_rate[k] for k in range(3)])
+        operating = ca.vertcat(op.omega * g.radius, op.airspeed / (op.omega * g.radius),
+                               op.density, op.sound_speed)
+        c_ab = ca.horzcat(*[ca.reshape(o, 9, 1) for o in props.orientations])
+        pieces, order = [], []
+        for indices, fn, constants in self._point_groups(xdot_parts is not None):
+            elements = [self._quadrature[k].element for k in indices]
+            right = [e + 1 for e in elements]
+            extra = ca.DM.zeros(1, len(indices)) if extra_inflow is None else \
+                ca.horzcat(*[extra_inflow[k] for k in indices])
+            args = [parts["theta"][:, elements], parts["theta"][:, right],
+                    parts["u"][:, elements], parts["u"][:, right], parts["V"][:, elements],
+                    parts["Omega"][:, elements], c_ab[:, elements], a, omega_a, operating,
+                    extra, constants]
+            if xdot_parts is not None:
+                args += [xdot_parts["u"][:, elements], xdot_parts["u"][:, right],
+                         xdot_parts["V"][:, elements], xdot_parts["Omega"][:, elements]]
+            pieces.append(fn(*args))
+            order += indices
+        inverse = np.argsort(order)
+        return [ca.horzcat(*[p[j] for p in pieces])[:, inverse.tolist()]
+                for j in range(len(pieces[0]))]
 
     def _blade_inflow(self, lambda_disk, r_bar: float):
         """Induced inflow at the blade section from the disk (Peters–He) inflow at r/R:
@@ -299,8 +429,6 @@ class ConditionModel:
         airfoil stage requires: for the element moving as a rigid body, V(xi) = V_i + Omega_i
         x s e1 (s = (xi - 1/2) L along b1), so Vdot3(xi) = Vdot3_i - s Omegadot2_i.
         """
-        g, op, af = self.geometry, self.operating, self.airfoil
-        n = g.n_elements
         beam = beam or self.beam
         x = z[self.layout.beam]
         a = z[self.layout.inflow]
@@ -308,46 +436,26 @@ class ConditionModel:
         parts = beam.unpack(x)
         xdot_parts = beam.unpack(zdot[self.layout.beam]) if zdot is not None else None
         props = self.beam_properties(structure, collective)
-        f_left = [ca.DM.zeros(3, 1) for _ in range(n)]
-        f_right = [ca.DM.zeros(3, 1) for _ in range(n)]
-        m_left = [ca.DM.zeros(3, 1) for _ in range(n)]
-        m_right = [ca.DM.zeros(3, 1) for _ in range(n)]
-        omega_r = op.omega * g.radius
-        samples = []
-        for k, point in enumerate(self._quadrature):
-            i = point.element
-            v_b, w_b, c_aB = self._point_kinematics(parts, props, point, xdot_parts,
-                                                    frame_rate)
-            r_bar = self._radial(point)
-            lam = self.inflow.induced_inflow(a, r_bar)
-            if extra_inflow is not None:
-                lam = lam + extra_inflow[k]
-            lam = self._blade_inflow(lam, r_bar)
-            wind = v_b + lam * omega_r * (c_aB.T @ ca.DM([0, 0, 1]))
-            if xdot_parts is not None:
-                span_offset = (point.xi - 0.5) * props.lengths[i]
-                vdot3 = xdot_parts["V"][2, i] - span_offset * xdot_parts["Omega"][1, i]
-                wdot1 = xdot_parts["Omega"][0, i]
-            else:
-                vdot3, wdot1 = 0, 0
-            chord = float(g.chord(point.radius / g.radius))
-            f1, f2, f3, m1, m2, m3 = af.loads(
-                point.radius / g.radius, wind[1], wind[2], w_b[0], vdot3, wdot1, op.density,
-                chord, op.sound_speed,
-            )
-            f_a = c_aB @ ca.vertcat(f1, f2, f3)
-            m_a = c_aB @ ca.vertcat(m1, m2, m3)
-            f_left[i] = f_left[i] + point.weight * (1 - point.xi) * f_a
-            f_right[i] = f_right[i] + point.weight * point.xi * f_a
-            m_left[i] = m_left[i] + point.weight * (1 - point.xi) * m_a
-            m_right[i] = m_right[i] + point.weight * point.xi * m_a
-            samples.append({"point": point, "r_R": r_bar, "f_a": f_a, "m_a": m_a,
-                            "wind": wind, "inflow": lam})
-        loads = ExternalLoads(
-            f_left=ca.horzcat(*f_left), f_right=ca.horzcat(*f_right),
-            m_left=ca.horzcat(*m_left), m_right=ca.horzcat(*m_right),
-        )
+        f_a, m_a, wind, lam, _ = self._point_loads(parts, props, a, frame_rate, xdot_parts,
+                                                   extra_inflow)
+        left, right = self._lumping
+        loads = ExternalLoads(f_left=f_a @ left, f_right=f_a @ right,
+                              m_left=m_a @ left, m_right=m_a @ right)
+        samples = [{"point": point, "r_R": self._radial(point), "f_a": f_a[:, k],
+                    "m_a": m_a[:, k], "wind": wind[:, k], "inflow": lam[k]}
+                   for k, point in enumerate(self._quadrature)]
         return loads, props, samples
+
+    @property
+    def _lumping(self) -> tuple[ca.DM, ca.DM]:
+        """(L, R): the point-to-element-end lumping matrices (n_points x n_elements), the
+        linear test functions times the quadrature weights, w_k (1 - xi_k) and w_k xi_k."""
+        n_k, n = len(self._quadrature), self.geometry.n_elements
+        left, right = np.zeros((n_k, n)), np.zeros((n_k, n))
+        for k, point in enumerate(self._quadrature):
+            left[k, point.element] = point.weight * (1 - point.xi)
+            right[k, point.element] = point.weight * point.xi
+        return ca.DM(left), ca.DM(right)
 
     # ---- residual ------------------------------------------------------------------------
     def residual(self, z, structure: BladeStructure, zdot=None):
@@ -539,9 +647,7 @@ class ConditionModel:
         same points in its place."""
         parts = self.beam.unpack(z[self.layout.beam])
         props = self.beam_properties(structure, z[self.layout.collective])
-        a = z[self.layout.inflow]
-        return ca.vertcat(*[self._angle_at_point(parts, props, a, point)
-                            for point in self._quadrature])
+        return self._point_loads(parts, props, z[self.layout.inflow])[4].T
 
     # ---- scaling and initial guess -------------------------------------------------------
     def scales(self, blade_mass: float):
