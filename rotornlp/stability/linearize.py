@@ -51,6 +51,13 @@ from rotornlp.beam.kinematics import blade_section_orientation
 from rotornlp.blade import BladeStructure
 from rotornlp.newton import NewtonSolver
 from rotornlp.rotor import ConditionModel, RotorGeometry
+from rotornlp.stability.pencils import (
+    collective_pencils,
+    is_numeric,
+    operating_values,
+    steady_function,
+    structure_values,
+)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -82,25 +89,40 @@ def _numeric(value) -> np.ndarray:
     return np.array(ca.DM(value))
 
 
+def collective_pencil(cm: ConditionModel, structure: BladeStructure,
+                      parameters=()) -> ca.Function:
+    """The Function (z, z_dot, *parameters) -> (A, B) of the collective system (unscaled, trim
+    row and collective column removed): A = dR/dz_dot, B = dR/dz of the dynamic residual.
+    ``parameters``: SX symbols that ``cm`` or ``structure`` contain (the rotor speed of
+    :class:`SpeedFamily`, the damping coefficient of :func:`collective_matrices`), inputs of
+    the Function, so that one graph and one pair of Jacobians serve every value."""
+    n = cm.layout.n_states
+    zs = ca.SX.sym("z", n)
+    zd = ca.SX.sym("zdot", n)
+    r = cm.dynamic_residual(zs, zd, structure)
+    keep = [i for i in range(n) if i != cm.layout.collective]
+    return ca.Function("collective_pencil", [zs, zd, *parameters],
+                       [ca.jacobian(r[keep], zd[keep]), ca.jacobian(r[keep], zs[keep])])
+
+
 def collective_matrices(cm: ConditionModel, z, structure: BladeStructure, dampings=None):
     """(A, B) of the collective system, unscaled, trim row and collective column removed.
     ``z`` and ``structure`` may be numeric or CasADi symbols (then SX matrices return).
 
     dampings: a sequence of structural damping coefficients mu (s) with a numeric ``z``:
-    then a list of (A, B), one per value, from ONE residual graph and one pair of Jacobians in
-    which mu is a symbol (the damped and undamped pencils of the post-check cost one build)."""
+    then a list of (A, B), one per value. With a numeric z and structure the pencil comes from
+    the Function of rotornlp.stability.pencils (state, design, damping and operating point its
+    inputs: one graph and one pair of Jacobians per mesh, evaluated here)."""
     n = cm.layout.n_states
+    if is_numeric(z, structure):  # the Function built once per mesh (rotornlp.stability.pencils)
+        pencils = collective_pencils(cm, z, structure, dampings or [None])
+        return pencils if dampings is not None else list(pencils[0])
     zs = ca.SX.sym("z", n)
     zd = ca.SX.sym("zdot", n)
-    mu = None if dampings is None else ca.SX.sym("mu")
-    r = cm.dynamic_residual(zs, zd, structure if mu is None else
-                            dataclasses.replace(structure, damping=mu))
+    r = cm.dynamic_residual(zs, zd, structure)
     keep = [i for i in range(n) if i != cm.layout.collective]
     exprs = [ca.jacobian(r[keep], zd[keep]), ca.jacobian(r[keep], zs[keep])]
-    if mu is None:
-        return evaluate_at(exprs, [zs, zd], [z, ca.DM.zeros(n)])
-    pencil = ca.Function("collective_pencil", [zs, zd, mu], exprs)
-    return [tuple(pencil(ca.DM(z), ca.DM.zeros(n), float(value))) for value in dampings]
+    return evaluate_at(exprs, [zs, zd], [z, ca.DM.zeros(n)])
 
 
 def collective_bilinear(cm: ConditionModel, z, structure: BladeStructure, lam, v, w):
@@ -259,10 +281,16 @@ def solve_steady_condition(cm: ConditionModel, structure: BladeStructure, blade_
     """Newton on the steady residual of one condition (for studies and tests that build
     their own ConditionModel); raises RuntimeError if it does not converge."""
     z_scale, r_scale = cm.scales(blade_mass)
-    zs = ca.SX.sym("zs", cm.layout.n_states)
-    s = ca.SX.sym("s")
-    r = cm.residual(zs * z_scale, structure) / r_scale
-    solver = NewtonSolver(ca.Function("steady", [zs, s], [r]))
+    if is_numeric(np.zeros(1), structure):  # the Functions built once per mesh (pencils)
+        residual, jacobian = steady_function(cm)
+        args = (*structure_values(structure), operating_values(cm), z_scale, r_scale)
+        solver = NewtonSolver.from_functions(lambda x, s: residual(x, s, *args),
+                                             lambda x, s: jacobian(x, s, *args))
+    else:
+        zs = ca.SX.sym("zs", cm.layout.n_states)
+        s = ca.SX.sym("s")
+        r = cm.residual(zs * z_scale, structure) / r_scale
+        solver = NewtonSolver(ca.Function("steady", [zs, s], [r]))
     if z0 is None:
         z0 = cm.initial_guess(structure)
     result = solver.solve(np.asarray(z0, dtype=float) / z_scale, tol=tol, max_iter=max_iter)

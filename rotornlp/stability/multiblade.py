@@ -46,6 +46,7 @@ from rotornlp.stability.linearize import (
     gimbal_state,
     gimbal_structure,
 )
+from rotornlp.stability.pencils import cyclic_blocks, is_numeric
 
 
 def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, damping=None):
@@ -90,6 +91,10 @@ def _blade_jacobians(cm: ConditionModel, z, structure: BladeStructure, inflow1, 
     """Jacobians of :func:`_blade_residuals` with respect to the beam state, its rate and the
     extra inflow, at zero perturbation. dampings: a sequence of damping coefficients mu (s)
     (numeric z): a list of Jacobian sets, one per value, from one graph with mu a symbol."""
+    if is_numeric(z, structure):  # the Function built once per mesh (stability.pencils)
+        blocks = cyclic_blocks(cm, z, structure, inflow1, dampings or [None])
+        phi, pieces = _numeric_pieces(cm, z, structure, inflow1)
+        return (blocks if dampings is not None else blocks[0]), phi, pieces
     mu = None if dampings is None else ca.SX.sym("mu")
     r_beam, tau_c, (dx, dxd, lam), phi, pieces = _blade_residuals(cm, z, structure, inflow1,
                                                                   damping=mu)
@@ -100,6 +105,16 @@ def _blade_jacobians(cm: ConditionModel, z, structure: BladeStructure, inflow1, 
         return evaluate_at(exprs, [dx, dxd, lam], zero), phi, pieces
     jacobians = ca.Function("cyclic_blade_jacobians", [dx, dxd, lam, mu], exprs)
     return [list(jacobians(*zero, float(value))) for value in dampings], phi, pieces
+
+
+def _numeric_pieces(cm: ConditionModel, z, structure: BladeStructure, inflow1):
+    """(phi, pieces) of :func:`_blade_residuals` for a numeric state, without its graph."""
+    cm_g = gimbal_condition(cm)
+    z_g, _ = gimbal_state(cm, cm_g, ca.DM(z), structure)
+    pinned = cm_g.beam_with_root("pinned_flap")
+    r_k = cm_g.quadrature_radii
+    phi = np.array([[shape_function(n, 1, rk) for n in inflow1.radial_indices(1)] for rk in r_k])
+    return phi, (cm_g, gimbal_structure(structure), z_g, pinned)
 
 
 def _inflow_blocks(cm: ConditionModel, z, inflow1):
