@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 
 from rotornlp.blade import DESIGN_ORDER, BladeDesign, baseline_design
+from rotornlp.graphs import is_numeric, steady_newton
 from rotornlp.model import RotorModel
 from rotornlp.newton import NewtonSolver
 
@@ -61,6 +62,10 @@ def condition_solver(model: RotorModel, name: str, blade_props, homotopy=None):
         residual_s = ca.Function("condition_residual_s", [z, s],
                                  [cm.residual(z, structure)])
     else:
+        z_scale, r_scale = cm.scales(float(blade_props.blade_mass))
+        if is_numeric(blade_props.structure):  # built once per mesh (graphs)
+            solver, residual = steady_newton(cm, blade_props.structure, z_scale, r_scale)
+            return solver, z_scale, r_scale, residual
         residual_s = ca.Function("condition_residual_s", [z, s],
                                  [cm.residual(z, blade_props.structure)])
     residual = ca.Function("condition_residual", [z], [residual_s(z, 1.0)])

@@ -55,6 +55,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # one flight condition: beam + loads + inflow + trim on a BladeStructure
     ("rotor", ("rotornlp.rotor",)),
     ("model", ("rotornlp.model",)),
+    ("graphs", ("rotornlp.graphs",)),
     # design guards (issue 14): limits on the beam states and section data of a condition
     ("guards", ("rotornlp.guards",)),
     ("analysis", ("rotornlp.analysis",)),

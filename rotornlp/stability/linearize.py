@@ -49,15 +49,18 @@ from rotornlp.aero.inflow import PetersHe
 from rotornlp.beam.analysis import eigenvalues
 from rotornlp.beam.kinematics import blade_section_orientation
 from rotornlp.blade import BladeStructure
-from rotornlp.newton import NewtonSolver
-from rotornlp.rotor import ConditionModel, RotorGeometry
-from rotornlp.stability.pencils import (
-    collective_pencils,
+from rotornlp.graphs import (
+    cache_key,
+    cache_of,
     is_numeric,
     operating_values,
-    steady_function,
+    steady_newton,
+    structure_symbols,
     structure_values,
+    symbolic_condition,
 )
+from rotornlp.newton import NewtonSolver
+from rotornlp.rotor import ConditionModel, RotorGeometry
 
 
 # ---------------------------------------------------------------------------------------------
@@ -105,16 +108,38 @@ def collective_pencil(cm: ConditionModel, structure: BladeStructure,
                        [ca.jacobian(r[keep], zd[keep]), ca.jacobian(r[keep], zs[keep])])
 
 
+def collective_function(cm) -> ca.Function:
+    """(z, z_dot, twist, C, M, mu, operating) -> (A, B) of the collective system (module
+    docstring; linearize.collective_pencil on the symbolic structure and operating point)."""
+    key = cache_key(cm, "collective")
+    cache = cache_of(cm)
+    if key not in cache:
+        symbolic, operating = symbolic_condition(cm)
+        structure, symbols = structure_symbols(cm.geometry.n_elements)
+        cache[key] = collective_pencil(symbolic, structure, [*symbols, operating])
+    return cache[key]
+
+
+def collective_pencils(cm, z, structure: BladeStructure, dampings) -> list:
+    """[(A, B)] of the collective system at the numeric z, one per damping value (None: the
+    structure's own)."""
+    fn = collective_function(cm)
+    operating = operating_values(cm)
+    zero = ca.DM.zeros(cm.layout.n_states)
+    return [tuple(fn(ca.DM(z), zero, *structure_values(structure, mu), operating))
+            for mu in dampings]
+
+
 def collective_matrices(cm: ConditionModel, z, structure: BladeStructure, dampings=None):
     """(A, B) of the collective system, unscaled, trim row and collective column removed.
     ``z`` and ``structure`` may be numeric or CasADi symbols (then SX matrices return).
 
     dampings: a sequence of structural damping coefficients mu (s) with a numeric ``z``:
     then a list of (A, B), one per value. With a numeric z and structure the pencil comes from
-    the Function of rotornlp.stability.pencils (state, design, damping and operating point its
+    the Function of :func:`collective_function` (state, design, damping and operating point its
     inputs: one graph and one pair of Jacobians per mesh, evaluated here)."""
     n = cm.layout.n_states
-    if is_numeric(z, structure):  # the Function built once per mesh (rotornlp.stability.pencils)
+    if is_numeric(structure, z):  # the Function built once per mesh (rotornlp.graphs)
         pencils = collective_pencils(cm, z, structure, dampings or [None])
         return pencils if dampings is not None else list(pencils[0])
     zs = ca.SX.sym("z", n)
@@ -281,11 +306,8 @@ def solve_steady_condition(cm: ConditionModel, structure: BladeStructure, blade_
     """Newton on the steady residual of one condition (for studies and tests that build
     their own ConditionModel); raises RuntimeError if it does not converge."""
     z_scale, r_scale = cm.scales(blade_mass)
-    if is_numeric(np.zeros(1), structure):  # the Functions built once per mesh (pencils)
-        residual, jacobian = steady_function(cm)
-        args = (*structure_values(structure), operating_values(cm), z_scale, r_scale)
-        solver = NewtonSolver.from_functions(lambda x, s: residual(x, s, *args),
-                                             lambda x, s: jacobian(x, s, *args))
+    if is_numeric(structure):  # the Functions built once per mesh (graphs)
+        solver, _ = steady_newton(cm, structure, z_scale, r_scale)
     else:
         zs = ca.SX.sym("zs", cm.layout.n_states)
         s = ca.SX.sym("s")

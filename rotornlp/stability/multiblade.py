@@ -37,6 +37,15 @@ import numpy as np
 
 from rotornlp.aero.inflow import shape_function
 from rotornlp.blade import BladeStructure
+from rotornlp.graphs import (
+    cache_key,
+    cache_of,
+    is_numeric,
+    operating_values,
+    structure_symbols,
+    structure_values,
+    symbolic_condition,
+)
 from rotornlp.rotor import ConditionModel
 from rotornlp.stability.linearize import (
     LinearSystem,
@@ -46,7 +55,6 @@ from rotornlp.stability.linearize import (
     gimbal_state,
     gimbal_structure,
 )
-from rotornlp.stability.pencils import cyclic_blocks, is_numeric
 
 
 def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, damping=None):
@@ -87,11 +95,38 @@ def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, 
     return r_beam, tau_c, (dx, dxd, lam), phi, (cm_g, struct_g, z_g, pinned)
 
 
+def cyclic_function(cm, inflow1) -> ca.Function:
+    """(z, twist, C, M, mu, operating) -> the six blade blocks of the cyclic system
+    (multiblade._blade_residuals on the symbolic state, structure and operating point)."""
+    key = cache_key(cm, "cyclic", tuple(inflow1.radial_counts.items()))
+    cache = cache_of(cm)
+    if key not in cache:
+        symbolic, operating = symbolic_condition(cm)
+        structure, symbols = structure_symbols(cm.geometry.n_elements)
+        z = ca.SX.sym("z", cm.layout.n_states)
+        r_beam, tau_c, (dx, dxd, lam), _, _ = _blade_residuals(symbolic, z, structure, inflow1)
+        exprs = [ca.jacobian(r_beam, dxd), ca.jacobian(r_beam, dx), ca.jacobian(r_beam, lam),
+                 ca.jacobian(tau_c, dxd), ca.jacobian(tau_c, dx), ca.jacobian(tau_c, lam)]
+        zero = ca.vertcat(dx, dxd, lam)
+        exprs = ca.substitute(exprs, [zero], [ca.DM.zeros(zero.numel())])
+        cache[key] = ca.Function("cyclic_blocks_cached", [z, *symbols, operating], exprs)
+    return cache[key]
+
+
+def cyclic_blocks(cm, z, structure: BladeStructure, inflow1, dampings) -> list:
+    """[six blade blocks] of the cyclic system at the numeric z, one list per damping value
+    (None: the structure's own)."""
+    fn = cyclic_function(cm, inflow1)
+    operating = operating_values(cm)
+    return [list(fn(ca.DM(z), *structure_values(structure, mu), operating))
+            for mu in dampings]
+
+
 def _blade_jacobians(cm: ConditionModel, z, structure: BladeStructure, inflow1, dampings=None):
     """Jacobians of :func:`_blade_residuals` with respect to the beam state, its rate and the
     extra inflow, at zero perturbation. dampings: a sequence of damping coefficients mu (s)
     (numeric z): a list of Jacobian sets, one per value, from one graph with mu a symbol."""
-    if is_numeric(z, structure):  # the Function built once per mesh (stability.pencils)
+    if is_numeric(structure, z):  # the Function built once per mesh (rotornlp.graphs)
         blocks = cyclic_blocks(cm, z, structure, inflow1, dampings or [None])
         phi, pieces = _numeric_pieces(cm, z, structure, inflow1)
         return (blocks if dampings is not None else blocks[0]), phi, pieces
