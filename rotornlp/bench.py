@@ -406,12 +406,21 @@ def bench_scaling() -> dict:
     return {**out["summary"], "_details": out}
 
 
-@benchmark("stability_pencils")
-def bench_stability_pencils() -> dict:
-    """Stability post-check of the XV-15 baseline (hover and cruise): the damped and undamped
-    pencils from one graph with the damping a symbol vs one graph per damping value.
+@benchmark("stability_graphs")
+def bench_stability_graphs() -> dict:
+    """The stability stage of the XV-15 problem with the Functions built once per mesh
+    (rotornlp.graphs: state, design, damping and operating point as inputs) vs graphs built
+    with the numbers inside at every call (rotornlp.graphs.built_per_call), in one run:
 
-    Both give the same matrices (compared: largest difference of the eigenvalues listed)."""
+    * the fan diagram of the baseline (both conditions, the default rotor-speed sweep: a
+      steady solve and a collective pencil per speed), what ``python -m rotornlp.stability``
+      draws;
+    * the post-check (stability_check without whirl flutter: both conditions' collective and
+      cyclic pencils, damped and undamped) of two designs, the baseline and ply angle +5 deg,
+      as the sequential stability constraint and the finite-difference tests evaluate it.
+
+    Each way starts in a fresh RotorModel (nothing cached); the largest difference of the
+    post-check eigenvalues between the two ways is printed."""
     import dataclasses
     from pathlib import Path
 
@@ -419,42 +428,42 @@ def bench_stability_pencils() -> dict:
 
     from rotornlp.analysis import solve_analysis
     from rotornlp.blade import baseline_design
+    from rotornlp.graphs import built_per_call
     from rotornlp.model import RotorModel
     from rotornlp.problem import load_problem
-    from rotornlp.stability import collective_system, cyclic_system, modes
+    from rotornlp.stability import stability_check
+    from rotornlp.stability.fan import fan_diagram
 
     problem = load_problem(Path(__file__).resolve().parents[1] / "problems" / "xv15.yaml")
-    model = RotorModel(problem)
-    design = baseline_design(problem)
-    analysis = solve_analysis(problem, design, model)
-    props = model.blade.properties(design)
-    structure, mass = props.structure, float(props.blade_mass)
-    values = (float(structure.damping), 0.0)
+    base = baseline_design(problem)
+    designs = [base, dataclasses.replace(base, ply_angle=np.asarray(base.ply_angle)
+                                         + np.radians(5.0))]
 
-    def one_graph():
-        return [s for name in model.conditions for build in (collective_system, cyclic_system)
-                for s in build(model.conditions[name], analysis.conditions[name].z,
-                               structure, mass, dampings=values)]
+    def run():
+        model = RotorModel(problem)
+        analyses = [solve_analysis(problem, d, model) for d in designs]
+        t0 = time.perf_counter()
+        fan_diagram(problem, base, model, analyses[0])
+        t1 = time.perf_counter()
+        checks = [stability_check(problem, d, model, a, whirl=False)
+                  for d, a in zip(designs, analyses, strict=True)]
+        t2 = time.perf_counter()
+        values = [complex(m["real"], m["imag"]) for c in checks
+                  for name in model.conditions for kind in ("collective", "cyclic")
+                  for m in c[name][kind]]
+        return t1 - t0, t2 - t1, values
 
-    def graph_per_value():
-        return [build(model.conditions[name], analysis.conditions[name].z,
-                      dataclasses.replace(structure, damping=v), mass)
-                for name in model.conditions for build in (collective_system, cyclic_system)
-                for v in values]
-
-    t0 = time.perf_counter()
-    first = one_graph()
-    t1 = time.perf_counter()
-    second = graph_per_value()
-    t2 = time.perf_counter()
-    difference = max(
-        float(np.max(np.abs(np.array([m["real"] + 1j * m["imag"] for m in modes(a)])
-                            - np.array([m["real"] + 1j * m["imag"] for m in modes(b)]))))
-        for a, b in zip(first, second, strict=True))
-    return {"one graph, damping a symbol (s)": t1 - t0,
-            "one graph per damping value (s)": t2 - t1,
-            "speed-up": (t2 - t1) / (t1 - t0),
-            "largest eigenvalue difference (1/s)": difference}
+    fan_cached, check_cached, values_cached = run()
+    with built_per_call():
+        fan_apart, check_apart, values_apart = run()
+    difference = max(abs(a - b) for a, b in zip(values_cached, values_apart, strict=True))
+    return {"fan diagram, Functions per mesh (s)": fan_cached,
+            "fan diagram, graphs per call (s)": fan_apart,
+            "fan diagram speed-up": fan_apart / fan_cached,
+            "post-check of 2 designs, Functions per mesh (s)": check_cached,
+            "post-check of 2 designs, graphs per call (s)": check_apart,
+            "post-check speed-up": check_apart / check_cached,
+            "largest eigenvalue difference (1/s)": float(difference)}
 
 
 @benchmark("whirl_elastic")

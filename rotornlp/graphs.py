@@ -22,6 +22,7 @@ the trim mode and target. rotornlp.stability builds the perturbation pencils the
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import casadi as ca
@@ -72,8 +73,26 @@ def symbolic_condition(cm):
     return new, operating
 
 
+_CACHE_ENABLED = [True]
+
+
+@contextlib.contextmanager
+def built_per_call():
+    """Inside this block the analyses and linearizations build their graphs with the numbers
+    inside, as before these Functions existed: the reference construction that tests and
+    rotornlp.bench compare them with."""
+    _CACHE_ENABLED.append(False)
+    try:
+        yield
+    finally:
+        _CACHE_ENABLED.pop()
+
+
 def is_numeric(structure: BladeStructure, z=None) -> bool:
-    """True when the structure (and z, if given) are numbers: the cached Functions apply."""
+    """True when the structure (and z, if given) are numbers, i.e. the cached Functions apply
+    (and :func:`built_per_call` is not active)."""
+    if not _CACHE_ENABLED[-1]:
+        return False
     if isinstance(z, (ca.SX, ca.MX)) or isinstance(structure.damping, (ca.SX, ca.MX)):
         return False
     parts = [structure.twist, *structure.compliances, *structure.masses]

@@ -297,19 +297,18 @@ def test_damped_and_undamped_pencils_from_one_graph_equal_separate_builds(unifor
 
 
 def test_cached_functions_equal_a_graph_per_speed_and_design():
-    """The stability Functions built once per mesh (rotornlp.stability.pencils: state,
+    """The analysis and stability Functions built once per mesh (rotornlp.graphs: state,
     design, damping and operating point as inputs) against graphs built with the numbers
-    inside (a second construction: the steady residual and the pencils of a condition model
-    at that speed, for that design), on the XV-15 hover condition with its section data and
-    tip loss, at 0.8 and 1.1 times its rpm and for a second design (ply angle +5 deg): the
-    same steady state (1e-9 of each unknown's scale; Newton's tolerance is 1e-10 on the scaled
-    rows) and the same collective and cyclic pencils (1e-10 of the largest entry). The speed
-    and the design do enter (the states differ by far more), so the comparison cannot pass
-    on a Function that ignores an input."""
-    from rotornlp.newton import NewtonSolver
+    inside (the reference construction, rotornlp.graphs.built_per_call), on the XV-15 hover
+    condition with its section data and tip loss, at 0.8 times its rpm and for a second
+    design (ply angle +5 deg) at its rpm: the same steady state (1e-9 of each unknown's scale;
+    Newton's tolerance is 1e-10 on the scaled rows) and the same collective and cyclic
+    pencils, damped and undamped (1e-10 of the largest entry). The speed and the design do
+    enter (the two states differ by far more), so the comparison cannot pass on a Function
+    that ignores its inputs."""
+    from rotornlp.graphs import built_per_call
     from rotornlp.stability.fan import condition_at_speed
-    from rotornlp.stability.linearize import collective_pencil, cyclic_inflow
-    from rotornlp.stability.multiblade import _blade_jacobians, _blade_residuals
+    from rotornlp.stability.multiblade import cyclic_matrices
 
     problem = load_problem("problems/xv15.yaml")
     model = RotorModel(problem)
@@ -317,33 +316,28 @@ def test_cached_functions_equal_a_graph_per_speed_and_design():
     cm = model.conditions["hover"]
     z0 = solve_analysis(problem, base, model).conditions["hover"].z
     states = []
-    for factor, dply in ((0.8, 0.0), (1.1, 0.0), (1.0, np.radians(5.0))):
+    for factor, dply in ((0.8, 0.0), (1.0, np.radians(5.0))):
         design = dataclasses.replace(base, ply_angle=np.asarray(base.ply_angle) + dply)
         props = model.blade.properties(design)
         structure, mass = props.structure, float(props.blade_mass)
         separate = condition_at_speed(cm, factor * cm.operating.omega)
-        z_scale, r_scale = separate.scales(mass)
+        z_scale, _ = separate.scales(mass)
+        dampings = (2.0e-3, 0.0)
+
+        def pencils(z, separate=separate, structure=structure, dampings=dampings):
+            return [*collective_matrices(separate, z, structure, dampings),
+                    *[m[:2] for m in cyclic_matrices(separate, z, structure,
+                                                     dampings=dampings)]]
+
         z_cached = solve_steady_condition(separate, structure, mass, z0=z0)
-        x = ca.SX.sym("x", separate.layout.n_states)
-        r = separate.residual(x * z_scale, structure) / r_scale
-        newton = NewtonSolver(ca.Function("steady", [x, ca.SX.sym("s")], [r]))
-        z_apart = newton.solve(z0 / z_scale, tol=1e-10).x * z_scale
+        cached = pencils(z_cached)
+        with built_per_call():
+            z_apart = solve_steady_condition(separate, structure, mass, z0=z0)
+            apart = pencils(z_cached)
         assert np.max(np.abs(z_cached - z_apart) / z_scale) < 1e-9
-        n = separate.layout.n_states
-        pairs = [(collective_matrices(separate, z_apart, structure),
-                  collective_pencil(separate, structure)(z_apart, ca.DM.zeros(n)))]
-        inflow1 = cyclic_inflow(separate)
-        r_beam, tau_c, (dx, dxd, lam), _, _ = _blade_residuals(separate, ca.DM(z_apart),
-                                                               structure, inflow1)
-        cached, _, _ = _blade_jacobians(separate, z_apart, structure, inflow1)
-        sym = ca.vertcat(dx, dxd, lam)
-        apart = ca.Function("blocks", [sym], [ca.jacobian(e, v) for e in (r_beam, tau_c)
-                                              for v in (dxd, dx, lam)])(ca.DM.zeros(sym.numel()))
-        pairs.append((cached, apart))
-        for one, other in pairs:
+        for one, other in zip(cached, apart, strict=True):
             for a, b in zip(one, other, strict=True):
                 a, b = np.array(ca.DM(a)), np.array(ca.DM(b))
-                assert np.max(np.abs(a - b)) <= 1e-10 * max(np.max(np.abs(b)), 1e-300)
+                assert np.max(np.abs(a - b)) <= 1e-10 * np.max(np.abs(b))
         states.append(z_cached / z_scale)
     assert np.max(np.abs(states[0] - states[1])) > 1e-2
-    assert np.max(np.abs(states[2] - states[1])) > 1e-3

@@ -142,6 +142,9 @@ def collective_matrices(cm: ConditionModel, z, structure: BladeStructure, dampin
     if is_numeric(structure, z):  # the Function built once per mesh (rotornlp.graphs)
         pencils = collective_pencils(cm, z, structure, dampings or [None])
         return pencils if dampings is not None else list(pencils[0])
+    if dampings is not None:  # a graph per value (rotornlp.graphs.built_per_call)
+        return [tuple(collective_matrices(cm, z, dataclasses.replace(structure, damping=v)))
+                for v in dampings]
     zs = ca.SX.sym("z", n)
     zd = ca.SX.sym("zdot", n)
     r = cm.dynamic_residual(zs, zd, structure)
