@@ -170,3 +170,34 @@ def test_three_bladed_coefficients_are_time_invariant():
     steady = whirl.info["steady_generalized_forces"]
     assert np.all(np.abs(steady[[0, 1, 2, 4]]) < 1e-9 * 8000.0)
     assert steady[3] == pytest.approx(8000.0, rel=1e-9)
+
+
+def test_shared_aero_function_takes_the_twist_of_each_design():
+    """The aerodynamic Function is built once per rotor and support geometry with the twist an
+    input (WhirlModel._cached_aero_function): a second design with another twist (the
+    baseline's plus 4 deg at the tip, linear in span) gets the same matrices as a Function
+    built for it with its twist inside (1e-12 of the largest entry), and they differ from
+    the first design's by far more (the twist does enter)."""
+    import dataclasses
+
+    import casadi as ca
+
+    problem = load_problem("problems/xv15.yaml", PAPER)
+    model = RotorModel(problem)
+    design = baseline_design(problem)
+    whirl = xv15_whirl_model(problem, model.blade.properties(design), design)
+    collective, v_i = whirl.trim(8000.0, 150.0)
+    c_first, k_first = whirl.aero_matrices(collective, v_i, 150.0)
+    stations = np.asarray(whirl.rotor.stations)
+    extra = np.radians(4.0) * stations / stations[-1]
+    other = dataclasses.replace(whirl, rotor=dataclasses.replace(
+        whirl.rotor, twist=np.asarray(whirl.rotor.twist) + extra), info={})
+    c_shared, k_shared = other.aero_matrices(collective, v_i, 150.0)
+    n = other.n_dof
+    q, qd, t = ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("t")
+    forces = other.generalized_aero_forces(q, qd, t, collective, v_i, 150.0)
+    own = ca.Function("own", [q, qd, t], [ca.jacobian(forces, qd), ca.jacobian(forces, q)])
+    c_own, k_own = (-np.array(m) for m in own(np.zeros(n), np.zeros(n), 0.0))
+    np.testing.assert_allclose(k_shared, k_own, atol=1e-12 * np.max(np.abs(k_own)))
+    np.testing.assert_allclose(c_shared, c_own, atol=1e-12 * np.max(np.abs(c_own)))
+    assert np.max(np.abs(k_shared - k_first)) > 1e-3 * np.max(np.abs(k_first))

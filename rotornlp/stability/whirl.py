@@ -112,6 +112,11 @@ class Proprotor:
             else self.diametral_inertia
 
 
+#: the aerodynamic Functions of WhirlModel, one per rotor and support geometry
+#: (WhirlModel._graph_key); a process-wide cache (a few per problem, ~1 MB each)
+_AERO_FUNCTIONS: dict = {}
+
+
 @dataclass
 class WhirlModel:
     rotor: Proprotor
@@ -141,9 +146,12 @@ class WhirlModel:
         hub = trans + (c_eps - ca.DM.eye(3)) @ ca.DM([self.pivot_offset, 0, 0])
         return c_eps, hub
 
-    def generalized_aero_forces(self, q, qdot, t, collective, induced_velocity, airspeed):
-        """Q_aero(q, q_dot, t) (N or N m per coordinate), CasADi expression."""
+    def generalized_aero_forces(self, q, qdot, t, collective, induced_velocity, airspeed,
+                                twist=None):
+        """Q_aero(q, q_dot, t) (N or N m per coordinate), CasADi expression. ``twist``: the
+        built-in twist at the stations (rad; default the rotor's), e.g. a symbol."""
         rotor = self.rotor
+        twist = rotor.twist if twist is None else twist
         omega = rotor.omega
         c_eps, hub = self._support(q)
         beta = ca.vertcat(0, q[0], q[1]) if rotor.gimbal else ca.DM.zeros(3, 1)
@@ -159,7 +167,7 @@ class WhirlModel:
             c_delta3 = rotation_matrix(np.tan(rotor.delta3) * flap * pitch_axis).T
             c_blade = c_eps @ c_delta3 @ c_flap
             for k, r in enumerate(rotor.stations):
-                theta = collective + rotor.twist[k]
+                theta = collective + twist[k]
                 b1 = c_blade @ e_r
                 b2 = c_blade @ (ca.cos(theta) * e_t + ca.sin(theta) * e_x)
                 b3 = c_blade @ (-ca.sin(theta) * e_t + ca.cos(theta) * e_x)
@@ -250,18 +258,42 @@ class WhirlModel:
         """(C_a, K_a) = -(dQ_aero/dq_dot, dQ_aero/dq) at q = 0, reference azimuth Omega t."""
         n = self.n_dof
         if "_aero_function" not in self.__dict__:
+            self._aero_function = self._cached_aero_function()
+        q0, c_a, k_a = self._aero_function(np.zeros(n), np.zeros(n), azimuth / self.rotor.omega,
+                                           [collective, induced_velocity, airspeed],
+                                           np.asarray(self.rotor.twist, dtype=float))
+        self.info["steady_generalized_forces"] = np.array(q0).ravel()
+        return -np.array(c_a), -np.array(k_a)
+
+    def _graph_key(self) -> tuple:
+        """Everything the aerodynamic graph is built from except the twist (an input)."""
+        r = self.rotor
+        arrays = tuple(tuple(np.asarray(v, dtype=float).ravel()) for v in
+                       (r.stations, r.weights, r.chord))
+        modes = tuple((tuple(np.asarray(m.rotation, dtype=float)),
+                       tuple(np.asarray(m.translation, dtype=float))) for m in self.modes)
+        return (r.blades, float(r.omega), arrays, float(r.lift_slope), float(r.cd0), r.gimbal,
+                float(r.delta3), r.compressibility, float(r.mach_cap), modes,
+                float(self.pivot_offset), float(self.density),
+                None if self.sound_speed is None else float(self.sound_speed))
+
+    def _cached_aero_function(self) -> ca.Function:
+        """(q, q_dot, t, [collective, v_i, V], twist) -> (Q_aero, dQ/dq_dot, dQ/dq), built
+        once per rotor and support geometry (_AERO_FUNCTIONS) and shared by every design of
+        it: the twist, the one design quantity in the graph, is an input."""
+        key = self._graph_key()
+        if key not in _AERO_FUNCTIONS:
+            n = self.n_dof
             q = ca.SX.sym("q", n)
             qd = ca.SX.sym("qd", n)
             t = ca.SX.sym("t")
             trim = ca.SX.sym("trim", 3)  # collective, induced velocity, airspeed
-            forces = self.generalized_aero_forces(q, qd, t, trim[0], trim[1], trim[2])
-            jac = ca.Function("whirl_aero", [q, qd, t, trim],
-                              [forces, ca.jacobian(forces, qd), ca.jacobian(forces, q)])
-            self._aero_function = jac
-        q0, c_a, k_a = self._aero_function(np.zeros(n), np.zeros(n), azimuth / self.rotor.omega,
-                                           [collective, induced_velocity, airspeed])
-        self.info["steady_generalized_forces"] = np.array(q0).ravel()
-        return -np.array(c_a), -np.array(k_a)
+            twist = ca.SX.sym("twist", len(np.asarray(self.rotor.stations)))
+            forces = self.generalized_aero_forces(q, qd, t, trim[0], trim[1], trim[2], twist)
+            _AERO_FUNCTIONS[key] = ca.Function(
+                "whirl_aero", [q, qd, t, trim, twist],
+                [forces, ca.jacobian(forces, qd), ca.jacobian(forces, q)])
+        return _AERO_FUNCTIONS[key]
 
     def state_matrix(self, airspeed, thrust):
         """First-order state matrix [q; q_dot]' = S [q; q_dot] at an airspeed and thrust."""
