@@ -13,8 +13,9 @@ machine is shared, and a ratio is only meaningful between cases of one run.
 "Cold" is the first run in a process tree after the operating system's page cache of the
 Python packages may have been dropped, "warm" the same command repeated at once. rotornlp
 keeps no on-disk cache of graphs or compiled code (the README says why: the main job's
-exact Hessian is 2.7 million SX instructions, 100 MB of generated C), so cold and warm differ
-only by the page cache of the imports; both are measured to show it.
+exact Hessian is 6.0 million SX instructions, 217 MB of generated C with the other
+derivative Functions), so cold and warm differ only by the page cache of the imports; both
+are measured to show it.
 """
 
 from __future__ import annotations
