@@ -12,12 +12,13 @@ and flight condition of a problem:
 
 with twist (N,) rad, C and M the N 6x6 compliance and mass matrices column-stacked (36, N),
 mu the damping coefficient (s), operating = [Omega (rad/s), V (m/s), rho (kg/m^3), speed of
-sound (m/s)] and z_s, r_s the scales of the unknowns and rows (ConditionModel.scales); s is the
-continuation parameter of rotornlp.newton (unused). The Functions are cached on the
-condition's RotorGeometry (shared by the conditions of a problem) under the key of what they
-were built from: inflow states, tip loss, quadrature, airfoil and, for the steady residual,
-the trim mode and target. rotornlp.stability builds the perturbation pencils the same way
-(linearize.collective_function, multiblade.cyclic_function).
+sound (m/s), trim target (C_T/sigma, N or rad by the trim mode)] and z_s, r_s the scales of
+the unknowns and rows (ConditionModel.scales); s is the continuation parameter of
+rotornlp.newton (unused). The Functions are cached on the condition's RotorGeometry (shared by
+the conditions of a problem) under the key of what they were built from: inflow states, tip
+loss, quadrature, airfoil and, for the steady residual, the trim mode. rotornlp.stability
+builds the perturbation pencils the same way (linearize.collective_function,
+multiblade.cyclic_function).
 """
 
 from __future__ import annotations
@@ -57,19 +58,27 @@ def structure_values(structure: BladeStructure, damping=None) -> list:
             stacked(structure.compliances), stacked(structure.masses), float(mu)]
 
 
+#: the Operating field that holds the trim target of each trim mode (rotornlp.rotor)
+TRIM_TARGET = {"ct_sigma": "ct_sigma", "thrust": "thrust", "collective": "collective"}
+
+
 def operating_values(cm) -> list:
-    """[Omega, V, rho, speed of sound] of a numeric condition model."""
+    """[Omega, V, rho, speed of sound, trim target] of a numeric condition model (the target:
+    C_T/sigma, thrust (N) or collective (rad) by its trim mode)."""
     op = cm.operating
-    return [float(op.omega), float(op.airspeed), float(op.density), float(op.sound_speed)]
+    target = getattr(op, TRIM_TARGET[op.trim])
+    return [float(op.omega), float(op.airspeed), float(op.density), float(op.sound_speed),
+            float(target or 0.0)]
 
 
 def symbolic_condition(cm):
-    """(the condition with its operating point [Omega, V, rho, a] replaced by SX symbols,
-    that column of symbols)."""
-    operating = ca.SX.sym("operating", 4)
+    """(the condition with its operating point [Omega, V, rho, a, trim target] replaced by SX
+    symbols, that column of symbols)."""
+    operating = ca.SX.sym("operating", 5)
     new = cm.at_speed(operating[0])
-    new.operating = dataclasses.replace(new.operating, airspeed=operating[1],
-                                        density=operating[2], sound_speed=operating[3])
+    new.operating = dataclasses.replace(
+        new.operating, airspeed=operating[1], density=operating[2], sound_speed=operating[3],
+        **{TRIM_TARGET[cm.operating.trim]: operating[4]})
     return new, operating
 
 
@@ -116,7 +125,7 @@ def steady_function(cm) -> ca.Function:
     in x): the steady residual of the condition in scaled unknowns and rows (Newton; s the
     unused continuation parameter)."""
     op = cm.operating
-    key = cache_key(cm, "steady", op.trim, op.ct_sigma, op.collective, op.thrust)
+    key = cache_key(cm, "steady", op.trim)
     cache = cache_of(cm)
     if key not in cache:
         symbolic, operating = symbolic_condition(cm)

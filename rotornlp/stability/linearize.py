@@ -96,9 +96,9 @@ def collective_pencil(cm: ConditionModel, structure: BladeStructure,
                       parameters=()) -> ca.Function:
     """The Function (z, z_dot, *parameters) -> (A, B) of the collective system (unscaled, trim
     row and collective column removed): A = dR/dz_dot, B = dR/dz of the dynamic residual.
-    ``parameters``: SX symbols that ``cm`` or ``structure`` contain (the rotor speed of
-    :class:`SpeedFamily`, the damping coefficient of :func:`collective_matrices`), inputs of
-    the Function, so that one graph and one pair of Jacobians serve every value."""
+    ``parameters``: SX symbols that ``cm`` or ``structure`` contain (the design, damping and
+    operating point of :func:`collective_function`), inputs of the Function, so that one graph
+    and one pair of Jacobians serve every value."""
     n = cm.layout.n_states
     zs = ca.SX.sym("z", n)
     zd = ca.SX.sym("zdot", n)
