@@ -72,16 +72,16 @@ def split_table(details: dict) -> list[str]:
 
 
 def scaling_table(details: dict, summary: dict) -> list[str]:
-    lines = ["| elements | design variables | wall s | peak RSS MB | status | build s | "
+    lines = ["| elements N (1 + 6 N design variables) | wall s | peak RSS MB | status | build s | "
              "Ipopt set-up s | Ipopt s | iterations | post-check s | load at start |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for n, run in details["cases"].items():
         t = run.get("timing") or {}
 
         def num(key, t=t):
             return f"{t[key]:.2f}" if isinstance(t.get(key), (int, float)) else "-"
 
-        lines.append(f"| {n} | {1 + 6 * int(n)} | {run['wall_s']:.1f} | "
+        lines.append(f"| {n} | {run['wall_s']:.1f} | "
                      f"{run['peak_rss_MB']:.0f} | {t.get('status', run['exit'])} | "
                      f"{num('build_s')} | {num('setup_s')} | {num('solve_s')} | "
                      f"{t.get('iterations', '-')} | {num('stability_s')} | "
