@@ -96,8 +96,9 @@ def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, 
 
 
 def cyclic_function(cm, inflow1) -> ca.Function:
-    """(z, twist, C, M, mu, operating) -> the six blade blocks of the cyclic system
-    (multiblade._blade_residuals on the symbolic state, structure and operating point)."""
+    """(z, twist, C, M, mu, operating, perturbation) -> the six blade blocks of the cyclic
+    system at the perturbation (zero: the linearization; _blade_residuals on the symbolic
+    state, structure and operating point)."""
     key = cache_key(cm, "cyclic", tuple(inflow1.radial_counts.items()))
     cache = cache_of(cm)
     if key not in cache:
@@ -107,9 +108,9 @@ def cyclic_function(cm, inflow1) -> ca.Function:
         r_beam, tau_c, (dx, dxd, lam), _, _ = _blade_residuals(symbolic, z, structure, inflow1)
         exprs = [ca.jacobian(r_beam, dxd), ca.jacobian(r_beam, dx), ca.jacobian(r_beam, lam),
                  ca.jacobian(tau_c, dxd), ca.jacobian(tau_c, dx), ca.jacobian(tau_c, lam)]
-        zero = ca.vertcat(dx, dxd, lam)
-        exprs = ca.substitute(exprs, [zero], [ca.DM.zeros(zero.numel())])
-        cache[key] = ca.Function("cyclic_blocks_cached", [z, *symbols, operating], exprs)
+        # the perturbation stays an input (evaluated at zero): cheaper than substituting
+        cache[key] = ca.Function("cyclic_blocks_cached",
+                                 [z, *symbols, operating, ca.vertcat(dx, dxd, lam)], exprs)
     return cache[key]
 
 
@@ -118,7 +119,8 @@ def cyclic_blocks(cm, z, structure: BladeStructure, inflow1, dampings) -> list:
     (None: the structure's own)."""
     fn = cyclic_function(cm, inflow1)
     operating = operating_values(cm)
-    return [list(fn(ca.DM(z), *structure_values(structure, mu), operating))
+    zero = ca.DM.zeros(fn.size1_in(fn.n_in() - 1))
+    return [list(fn(ca.DM(z), *structure_values(structure, mu), operating, zero))
             for mu in dampings]
 
 
