@@ -293,11 +293,10 @@ class ConditionModel:
             v_b = v_b + c_Ba @ ((xi - 0.5) * (ud_r - ud_l))
         return v_b, angvel, c_aB
 
-    def _point_kinematics(self, parts, props, point: _QuadraturePoint, frame_rate=None):
+    def _point_kinematics(self, parts, props, point: _QuadraturePoint):
         """:meth:`_section_kinematics` at a point of the steady state (parts: Beam.unpack)."""
         i = point.element
-        omega_a = ca.vertcat(0, 0, self.operating.omega) if frame_rate is None else \
-            ca.vertcat(*[frame_rate[k] for k in range(3)])
+        omega_a = ca.vertcat(0, 0, self.operating.omega)
         return self._section_kinematics(
             parts["theta"][:, i], parts["theta"][:, i + 1], parts["u"][:, i],
             parts["u"][:, i + 1], parts["V"][:, i], parts["Omega"][:, i],

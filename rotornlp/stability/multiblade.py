@@ -91,8 +91,15 @@ def _blade_residuals(cm: ConditionModel, z, structure: BladeStructure, inflow1, 
     w_k = np.array([s["point"].weight / g.radius for s in samples])
     tau = inflow1.multiblade_generalized_force(0 * lift, lift, lift, r_k, w_k, g.blades)
     tau_c = tau[inflow1.indices("cos", 1)]
-    phi = np.array([[shape_function(n, 1, rk) for n in inflow1.radial_indices(1)] for rk in r_k])
-    return r_beam, tau_c, (dx, dxd, lam), phi, (cm_g, struct_g, z_g, pinned)
+    return r_beam, tau_c, (dx, dxd, lam), _cyclic_shapes(inflow1, r_k), \
+        (cm_g, struct_g, z_g, pinned)
+
+
+def _cyclic_shapes(inflow1, r_k) -> np.ndarray:
+    """Phi (n_points, n_m1): the m = 1 shape functions phi_n^1 at the quadrature points r_k
+    (r/R), the extra inflow of the points per cyclic inflow state."""
+    return np.array([[shape_function(n, 1, rk) for n in inflow1.radial_indices(1)]
+                     for rk in r_k])
 
 
 def cyclic_function(cm, inflow1) -> ca.Function:
@@ -149,8 +156,7 @@ def _numeric_pieces(cm: ConditionModel, z, structure: BladeStructure, inflow1):
     cm_g = gimbal_condition(cm)
     z_g, _ = gimbal_state(cm, cm_g, ca.DM(z), structure)
     pinned = cm_g.beam_with_root("pinned_flap")
-    r_k = cm_g.quadrature_radii
-    phi = np.array([[shape_function(n, 1, rk) for n in inflow1.radial_indices(1)] for rk in r_k])
+    phi = _cyclic_shapes(inflow1, cm_g.quadrature_radii)
     return phi, (cm_g, gimbal_structure(structure), z_g, pinned)
 
 
