@@ -200,3 +200,35 @@ def test_axial_frame_velocity_is_an_airspeed_change(xv15):
                                               model.structure)).ravel()
     scale = np.max(np.abs(r_speed[:n_beam]))
     np.testing.assert_allclose(r_frame[:n_beam], r_speed[:n_beam], atol=1e-12 * scale)
+
+
+def test_shared_functions_take_the_blade_of_each_design(xv15):
+    """The whirl Functions of a numeric blade are built once per rotor, wing and section model
+    with the blade an input (rotornlp.stability.whirl_elastic._shared_functions): a second
+    design (ply angle +5 deg, its own compliances, masses and autorotational inertia) trims to
+    the same state (1e-9 of each unknown's scale) and gets the same coupled matrices (1e-10
+    of the largest entry) as a model whose graphs are built with that blade inside
+    (rotornlp.graphs.built_per_call), and they differ from the first design's (the blade does
+    enter)."""
+    from rotornlp.graphs import built_per_call
+
+    problem, props, design, *_ = xv15
+    model = RotorModel(problem)
+    other = dataclasses.replace(design, ply_angle=np.asarray(design.ply_angle)
+                                + np.radians(5.0))
+    props_other = model.blade.properties(other)
+    airspeed, thrust = 300 * KT, 8000.0
+    first = elastic_whirl_model(problem, props)
+    z_first = first.trim(airspeed, thrust)
+    shared = elastic_whirl_model(problem, props_other)
+    z_shared = shared.trim(airspeed, thrust, z0=z_first)
+    a_shared, b_shared, _ = shared.matrices(z_shared, airspeed, thrust)
+    with built_per_call():
+        own = elastic_whirl_model(problem, props_other)
+        z_own = own.trim(airspeed, thrust, z0=z_first)
+        a_own, b_own, _ = own.matrices(z_own, airspeed, thrust)
+    z_scale, _ = shared.numeric_condition(airspeed, thrust).scales(shared.blade_mass)
+    assert np.max(np.abs(z_shared - z_own) / z_scale) < 1e-9
+    for a, b in ((a_shared, a_own), (b_shared, b_own)):
+        assert np.max(np.abs(a - b)) <= 1e-10 * np.max(np.abs(b))
+    assert np.max(np.abs(z_shared - z_first) / z_scale) > 1e-4

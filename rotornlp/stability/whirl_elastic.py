@@ -63,6 +63,7 @@ import numpy as np
 
 from rotornlp.aero.inflow import shape_function
 from rotornlp.beam.kinematics import rotation_matrix
+from rotornlp.graphs import is_numeric, structure_symbols, structure_values
 from rotornlp.rotor import ConditionModel, Operating
 from rotornlp.stability.linearize import (
     LinearSystem,
@@ -113,6 +114,43 @@ def _sparse_dm(matrix):
     return sp.csc_matrix((np.array(matrix.nonzeros()), (rows, cols)), shape=matrix.shape)
 
 
+#: the Functions of ElasticWhirlModel for a numeric blade, one entry per rotor, wing and
+#: section model (_whirl_key), the blade an input; the last few are kept (each ~0.3 GB)
+_SHARED_FUNCTIONS: dict = {}
+_SHARED_KEEP = 2
+
+
+def _whirl_key(model) -> tuple:
+    """Everything the whirl graph is built from except the blade (an input), the airspeed
+    and the thrust (symbols): the mesh, the chord at the quadrature points, the section
+    model, the inflow and quadrature, the operating constants and the gimbal's pitch-flap
+    coupling."""
+    cm, g = model.cm, model.cm.geometry
+    op = cm.operating
+    chord = tuple(float(g.chord(r / np.cos(g.precone))) for r in cm.quadrature_radii)
+    return (g.blades, float(g.radius), float(g.precone), tuple(map(float, g.element_edges)),
+            tuple(map(float, g.aero_span)), float(g.reference_chord),
+            float(g.twist_reference_r_R), chord, repr(cm.airfoil), cm.inflow_states,
+            cm.gauss_points, cm.tip_loss, float(op.omega), float(op.density),
+            float(op.sound_speed), op.trim, op.collective, float(model.pitch_flap))
+
+
+def _shared_functions(model) -> dict:
+    """The Functions of a numeric-blade ElasticWhirlModel with the blade (twist,
+    compliances, masses, damping: rotornlp.graphs) and the gimbal spring as the last inputs,
+    built once per :func:`_whirl_key` (every design of an optimization shares them)."""
+    key = _whirl_key(model)
+    if key not in _SHARED_FUNCTIONS:
+        structure, symbols = structure_symbols(model.cm.geometry.n_elements)
+        spring = ca.SX.sym("gimbal_spring")
+        functions = model._build_functions(structure, spring, [*symbols, spring])
+        functions.pop("pieces")
+        while len(_SHARED_FUNCTIONS) >= _SHARED_KEEP:
+            _SHARED_FUNCTIONS.pop(next(iter(_SHARED_FUNCTIONS)))
+        _SHARED_FUNCTIONS[key] = functions
+    return _SHARED_FUNCTIONS[key]
+
+
 @dataclass
 class ElasticWhirlModel:
     """Elastic gimballed proprotor on wing/pylon modes (module docstring).
@@ -156,7 +194,7 @@ class ElasticWhirlModel:
         op = self.cm.operating
         return ca.vertcat(0, 0, op.airspeed) + dv, ca.vertcat(0, 0, op.omega) + dw
 
-    def _collective_pieces(self, z, dv, dw):
+    def _collective_pieces(self, z, dv, dw, structure):
         cm = self.cm
         n = cm.layout.n_states
         keep = [i for i in range(n) if i != cm.layout.collective]
@@ -166,7 +204,7 @@ class ElasticWhirlModel:
         full[keep] = dz
         full_d[keep] = dzd
         v_a, w_a = self._frame(dv, dw)
-        r = cm.dynamic_residual(z + full, full_d, self.structure, frame_velocity=v_a,
+        r = cm.dynamic_residual(z + full, full_d, structure, frame_velocity=v_a,
                                 frame_rate=w_a)[keep]
         load = cm.beam.unpack((z + full)[cm.layout.beam])["root_load"]
         r_root = cm.geometry.element_edges[0] * ca.DM(cm.blade_axis())
@@ -174,11 +212,11 @@ class ElasticWhirlModel:
         hub = ca.vertcat(force, -load[3:6] + ca.cross(r_root, force))
         return r, hub, dz, dzd
 
-    def _cyclic_pieces(self, z, dv, dw, inflow1):
+    def _cyclic_pieces(self, z, dv, dw, inflow1, structure, gimbal_spring):
         cm = self.cm
         cm_g = gimbal_condition(cm)
-        struct_g = gimbal_structure(self.structure)
-        z_g, hub_moment = gimbal_state(cm, cm_g, z, self.structure)
+        struct_g = gimbal_structure(structure)
+        z_g, hub_moment = gimbal_state(cm, cm_g, z, structure)
         pinned = cm_g.beam_with_root("pinned_flap", self.pitch_flap)
         n_b, n_z = cm_g.layout.n_beam, cm_g.layout.n_states
         n_q = len(cm_g.quadrature_radii)
@@ -188,7 +226,7 @@ class ElasticWhirlModel:
         z_pert = z_g + ca.vertcat(dx, pad)
         z_rate = ca.vertcat(dxd, pad)
         k = self.pitch_flap
-        spring = self.gimbal_spring * dx[4]  # dx[4]: the gimbal flap rotation theta_2
+        spring = gimbal_spring * dx[4]  # dx[4]: the gimbal flap rotation theta_2
         moment = ca.vertcat(0, hub_moment[1] + k * z_g[3] - spring, 0)
         v_a, w_a = self._frame(dv, dw)
         r = cm_g.dynamic_residual(z_pert, z_rate, struct_g, root="pinned_flap",
@@ -211,15 +249,39 @@ class ElasticWhirlModel:
 
     def _build(self):
         """CasADi Functions of the steady state z, airspeed and thrust: the steady residual and
-        every Jacobian of the coupled system."""
+        every Jacobian of the coupled system. For a numeric blade they come from
+        :func:`_shared_functions` (built once per rotor, wing and section model, the blade an
+        input) bound to this blade's numbers; for a symbolic one (``parameters``) they are
+        built here with the design symbol p an input."""
+        if self.parameters is None and is_numeric(self.structure):
+            shared = _shared_functions(self)
+            values = [*structure_values(self.structure), self.gimbal_spring]
+
+            def bind(fn):
+                return lambda *args: fn(*args, *values)
+
+            cm_g = gimbal_condition(self.cm)
+            pieces = (cm_g, gimbal_structure(self.structure),
+                      cm_g.beam_with_root("pinned_flap", self.pitch_flap))
+            self._functions = {**shared, "pieces": pieces,
+                               **{k: bind(shared[k]) for k in ("matrices", "newton",
+                                                                "inflow_damping")}}
+            return
+        extra = [] if self.parameters is None else [self.parameters]
+        self._functions = self._build_functions(self.structure, self.gimbal_spring, extra)
+
+    def _build_functions(self, structure, gimbal_spring, extra) -> dict:
+        """The Functions of :meth:`_build` for the blade ``structure`` and gimbal spring (N m
+        per rad), numbers or symbols; ``extra``: the symbols among them, inputs after
+        (z, airspeed, thrust)."""
         cm = self.cm
         z = ca.SX.sym("z", cm.layout.n_states)
         dv, dw = ca.SX.sym("dv", 3), ca.SX.sym("dw", 3)
         inflow1 = cyclic_inflow(cm)
-        r0, hub0, dz, dzd = self._collective_pieces(z, dv, dw)
-        rc, tau, hubc, (dx, dxd, lam), phi, pieces = self._cyclic_pieces(z, dv, dw, inflow1)
-        pars = [self.speed, self.thrust] + ([] if self.parameters is None else
-                                            [self.parameters])
+        r0, hub0, dz, dzd = self._collective_pieces(z, dv, dw, structure)
+        rc, tau, hubc, (dx, dxd, lam), phi, pieces = self._cyclic_pieces(
+            z, dv, dw, inflow1, structure, gimbal_spring)
+        pars = [self.speed, self.thrust] + list(extra)
         zero = [dz, dzd, dx, dxd, lam, dv, dw]
         jac = ca.jacobian
         outs = [jac(r0, dzd), jac(r0, dz), jac(r0, dv), jac(r0, dw), jac(hub0, dz), hub0,
@@ -232,7 +294,7 @@ class ElasticWhirlModel:
                 for o in outs]
         matrices = ca.Function("whirl_elastic_jacobians", [z] + pars, outs)
         # the trim's Newton Function (a numeric blade only: a symbolic one is never trimmed)
-        steady_r = cm.residual(z, self.structure) if self.parameters is None else None
+        steady_r = cm.residual(z, structure) if self.parameters is None else None
         newton = None if steady_r is None else ca.Function(
             "whirl_newton", [z] + pars, [steady_r, ca.jacobian(steady_r, z)])
         lambda_f = cm.operating.airspeed / (cm.operating.omega * cm.geometry.radius)
@@ -242,10 +304,10 @@ class ElasticWhirlModel:
         damping = inflow1.damping_matrix(a_full, lambda_f)[cos1, cos1]
         inflow_d = ca.Function("whirl_inflow_damping", [z] + pars, [damping])
         k1 = inflow1.apparent_mass()[np.ix_(cos1, cos1)]
-        self._functions = {"matrices": matrices, "names": names, "newton": newton,
-                           "inflow_damping": inflow_d, "k1": np.array(k1), "phi": phi,
-                           "pieces": pieces, "n_beam_cyclic": dx.numel(),
-                           "n_collective": dz.numel(), "n_inflow1": len(cos1)}
+        return {"matrices": matrices, "names": names, "newton": newton,
+                "inflow_damping": inflow_d, "k1": np.array(k1), "phi": phi,
+                "pieces": pieces, "n_beam_cyclic": dx.numel(),
+                "n_collective": dz.numel(), "n_inflow1": len(cos1)}
 
     # ---- trim ---------------------------------------------------------------------------
     def trim(self, airspeed, thrust, z0=None, tol=1e-10, max_iter=40):
