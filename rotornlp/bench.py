@@ -467,13 +467,51 @@ def bench_stability_graphs() -> dict:
 
 
 @benchmark("whirl_elastic")
-def bench_whirl_elastic() -> dict:
+def bench_whirl_elastic(v_min_kt=300.0, v_max_kt=460.0, step_kt=20.0, tol_kt=0.5) -> dict:
     """Whirl flutter of the XV-15 baseline: one flutter-speed evaluation, rigid-blade vs
-    elastic-blade model (same sweep and bisection). See
-    rotornlp.stability.whirl_elastic.benchmark_flutter_speed."""
-    from rotornlp.stability.whirl_elastic import benchmark_flutter_speed as run
+    elastic-blade model (same sweep and bisection), wall times (s) in one run: the rigid-blade
+    model (rotornlp.stability.whirl) and the elastic one (its graph and Jacobian Functions,
+    built once per rotor, wing and section model, then per airspeed a Newton trim and a sparse
+    eigen-solve), the same sweep [v_min, v_max] in step_kt and bisection to tol_kt."""
+    import numpy as np
 
-    return run()
+    from rotornlp.analysis import solve_analysis
+    from rotornlp.blade import baseline_design
+    from rotornlp.model import RotorModel
+    from rotornlp.problem import load_problem
+    from rotornlp.stability.whirl import flutter_speed as rigid_flutter_speed
+    from rotornlp.stability.whirl import xv15_whirl_model
+    from rotornlp.stability.whirl_elastic import (
+        elastic_whirl_model,
+        flutter_speed,
+        thrust_of_airspeed,
+    )
+
+    problem = load_problem("problems/xv15.yaml")
+    model = RotorModel(problem)
+    design = baseline_design(problem)
+    analysis = solve_analysis(problem, design, model)
+    props = model.blade.properties(design)
+    t0 = time.perf_counter()
+    rigid = xv15_whirl_model(problem, props, design)
+    schedule = thrust_of_airspeed(problem, analysis, rigid.density)
+    v_rigid, _ = rigid_flutter_speed(rigid, schedule, v_min_kt, v_max_kt, step_kt, tol_kt)
+    t_rigid = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    elastic = elastic_whirl_model(problem, props)
+    elastic._build()
+    t_build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result = flutter_speed(elastic, schedule, v_min_kt, v_max_kt, step_kt, tol_kt,
+                           criteria=("any",))["any"]
+    t_search = time.perf_counter() - t0
+    evaluations = len(result.sweep) + int(np.ceil(np.log2(step_kt / tol_kt)))
+    return {"rigid flutter speed (kt)": v_rigid, "rigid evaluation (s)": t_rigid,
+            "elastic flutter speed (kt)": result.flutter_speed_kt,
+            "elastic graph + Jacobian build (s)": t_build,
+            "elastic search (s)": t_search,
+            "elastic per airspeed, trim + eigen (s)": t_search / max(evaluations, 1),
+            "elastic / rigid (build + search)": (t_build + t_search) / t_rigid}
 
 
 @benchmark("whirl_gradient")

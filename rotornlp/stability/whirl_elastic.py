@@ -114,17 +114,13 @@ def _sparse_dm(matrix):
     return sp.csc_matrix((np.array(matrix.nonzeros()), (rows, cols)), shape=matrix.shape)
 
 
-#: the Functions of ElasticWhirlModel for a numeric blade, one entry per rotor, wing and
-#: section model (_whirl_key), the blade an input; the last few are kept (each ~0.3 GB)
+#: a numeric blade's Functions per rotor, wing and section model (_whirl_key); the last two
 _SHARED_FUNCTIONS: dict = {}
-_SHARED_KEEP = 2
 
 
 def _whirl_key(model) -> tuple:
-    """Everything the whirl graph is built from except the blade (an input), the airspeed
-    and the thrust (symbols): the mesh, the chord at the quadrature points, the section
-    model, the inflow and quadrature, the operating constants and the gimbal's pitch-flap
-    coupling."""
+    """What the whirl graph is built from besides the blade, airspeed and thrust (inputs):
+    mesh, chord, section model, inflow, quadrature, operating constants, pitch-flap."""
     cm, g = model.cm, model.cm.geometry
     op = cm.operating
     chord = tuple(float(g.chord(r / np.cos(g.precone))) for r in cm.quadrature_radii)
@@ -145,7 +141,7 @@ def _shared_functions(model) -> dict:
         spring = ca.SX.sym("gimbal_spring")
         functions = model._build_functions(structure, spring, [*symbols, spring])
         functions.pop("pieces")
-        while len(_SHARED_FUNCTIONS) >= _SHARED_KEEP:
+        while len(_SHARED_FUNCTIONS) >= 2:
             _SHARED_FUNCTIONS.pop(next(iter(_SHARED_FUNCTIONS)))
         _SHARED_FUNCTIONS[key] = functions
     return _SHARED_FUNCTIONS[key]
@@ -263,9 +259,8 @@ class ElasticWhirlModel:
             cm_g = gimbal_condition(self.cm)
             pieces = (cm_g, gimbal_structure(self.structure),
                       cm_g.beam_with_root("pinned_flap", self.pitch_flap))
-            self._functions = {**shared, "pieces": pieces,
-                               **{k: bind(shared[k]) for k in ("matrices", "newton",
-                                                                "inflow_damping")}}
+            bound = {k: bind(shared[k]) for k in ("matrices", "newton", "inflow_damping")}
+            self._functions = {**shared, "pieces": pieces, **bound}
             return
         extra = [] if self.parameters is None else [self.parameters]
         self._functions = self._build_functions(self.structure, self.gimbal_spring, extra)
@@ -802,46 +797,3 @@ def rigid_critical_mode(model, flutter_speed_kt, thrust_of_airspeed, above_kt=0.
     j = int(np.argmax(energy[ng:]))
     return "gimbal" if gimbal > energy[ng + j] else \
         "wing " + model.modes[j].name.removeprefix("wing_")
-
-
-def benchmark_flutter_speed(v_min_kt=300.0, v_max_kt=460.0, step_kt=20.0,
-                            tol_kt=0.5) -> dict:
-    """Wall times (s) of one flutter-speed evaluation of the XV-15 baseline in one run: the
-    rigid-blade model (rotornlp.stability.whirl) and the elastic one (graph and Jacobian
-    Functions built once per design, then per airspeed a Newton trim and a sparse
-    eigen-solve), the same sweep [v_min, v_max] in step_kt and bisection to tol_kt."""
-    import time
-
-    from rotornlp.analysis import solve_analysis
-    from rotornlp.blade import baseline_design
-    from rotornlp.model import RotorModel
-    from rotornlp.problem import load_problem
-    from rotornlp.stability.whirl import flutter_speed as rigid_flutter_speed
-    from rotornlp.stability.whirl import xv15_whirl_model
-
-    problem = load_problem("problems/xv15.yaml")
-    model = RotorModel(problem)
-    design = baseline_design(problem)
-    analysis = solve_analysis(problem, design, model)
-    props = model.blade.properties(design)
-    t0 = time.perf_counter()
-    rigid = xv15_whirl_model(problem, props, design)
-    schedule = thrust_of_airspeed(problem, analysis, rigid.density)
-    v_rigid, sweep_rigid = rigid_flutter_speed(rigid, schedule, v_min_kt, v_max_kt, step_kt,
-                                               tol_kt)
-    t_rigid = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    elastic = elastic_whirl_model(problem, props)
-    elastic._build()
-    t_build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    result = flutter_speed(elastic, schedule, v_min_kt, v_max_kt, step_kt, tol_kt,
-                           criteria=("any",))["any"]
-    t_search = time.perf_counter() - t0
-    evaluations = len(result.sweep) + int(np.ceil(np.log2(step_kt / tol_kt)))
-    return {"rigid flutter speed (kt)": v_rigid, "rigid evaluation (s)": t_rigid,
-            "elastic flutter speed (kt)": result.flutter_speed_kt,
-            "elastic graph + Jacobian build (s)": t_build,
-            "elastic search (s)": t_search,
-            "elastic per airspeed, trim + eigen (s)": t_search / max(evaluations, 1),
-            "elastic / rigid (build + search)": (t_build + t_search) / t_rigid}
