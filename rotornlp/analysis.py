@@ -50,6 +50,10 @@ def condition_solver(model: RotorModel, name: str, blade_props, homotopy=None):
     moves the design along d(s) = d_start + s (d_target - d_start) (the residual at s = 1 is
     the target's); otherwise s is unused."""
     cm = model.conditions[name]
+    z_scale, r_scale = cm.scales(float(blade_props.blade_mass))
+    if homotopy is None and is_numeric(blade_props.structure):  # built once per mesh (graphs)
+        solver, residual = steady_newton(cm, blade_props.structure, z_scale, r_scale)
+        return solver, z_scale, r_scale, residual
     z = ca.SX.sym("z", cm.layout.n_states)
     s = ca.SX.sym("s")
     if homotopy is not None:
@@ -62,14 +66,9 @@ def condition_solver(model: RotorModel, name: str, blade_props, homotopy=None):
         residual_s = ca.Function("condition_residual_s", [z, s],
                                  [cm.residual(z, structure)])
     else:
-        z_scale, r_scale = cm.scales(float(blade_props.blade_mass))
-        if is_numeric(blade_props.structure):  # built once per mesh (graphs)
-            solver, residual = steady_newton(cm, blade_props.structure, z_scale, r_scale)
-            return solver, z_scale, r_scale, residual
         residual_s = ca.Function("condition_residual_s", [z, s],
                                  [cm.residual(z, blade_props.structure)])
     residual = ca.Function("condition_residual", [z], [residual_s(z, 1.0)])
-    z_scale, r_scale = cm.scales(float(blade_props.blade_mass))
     zs = ca.SX.sym("zs", cm.layout.n_states)
     scaled = residual_s(zs * z_scale, s) / r_scale
     solver = NewtonSolver(ca.Function("scaled_residual", [zs, s], [scaled]))
