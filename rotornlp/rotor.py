@@ -293,15 +293,6 @@ class ConditionModel:
             v_b = v_b + c_Ba @ ((xi - 0.5) * (ud_r - ud_l))
         return v_b, angvel, c_aB
 
-    def _point_kinematics(self, parts, props, point: _QuadraturePoint):
-        """:meth:`_section_kinematics` at a point of the steady state (parts: Beam.unpack)."""
-        i = point.element
-        omega_a = ca.vertcat(0, 0, self.operating.omega)
-        return self._section_kinematics(
-            parts["theta"][:, i], parts["theta"][:, i + 1], parts["u"][:, i],
-            parts["u"][:, i + 1], parts["V"][:, i], parts["Omega"][:, i],
-            props.orientations[i], props.lengths[i], point.xi, omega_a)
-
     # ---- the loads of the quadrature points: one CasADi Function per section key ---------
     def _point_function(self, key: tuple, n_values: int, dynamic: bool) -> ca.Function:
         """The aerodynamics of one quadrature point as an SX Function (built once per key and
@@ -315,8 +306,15 @@ class ConditionModel:
         extra inflow (stability stage). f_a, m_a: the section loads in frame a (N/m,
         N m/m); wind: W_B (m/s); lambda: the blade-local inflow; alpha: the steady angle of
         attack atan2 of W_B (rad). Called with SX arguments the Function is inlined (the
-        flat graph of the analysis paths); with MX arguments (the SAND NLP) it stays one
-        node whose derivatives CasADi builds once."""
+        flat graphs of the NLP and the analyses); with MX arguments it stays one node.
+        Cached per (key, dynamic)."""
+        cache = self.__dict__.setdefault("_point_function_cache", {})
+        if (key, dynamic) not in cache:
+            cache[(key, dynamic)] = self._build_point_function(key, n_values, dynamic)
+        return cache[(key, dynamic)]
+
+    def _build_point_function(self, key: tuple, n_values: int, dynamic: bool) -> ca.Function:
+        """:meth:`_point_function`, built."""
         g, af = self.geometry, self.airfoil
         sym = ca.SX.sym
         th_l, th_r, u_l, u_r = sym("th_l", 3), sym("th_r", 3), sym("u_l", 3), sym("u_r", 3)
@@ -356,12 +354,9 @@ class ConditionModel:
         cache = self.__dict__.setdefault("_point_group_cache", {})
         if dynamic in cache:
             return cache[dynamic]
-        g = self.geometry
         groups: dict = {}
         for k, point in enumerate(self._quadrature):
-            key, values = self.airfoil.station_parameters(point.radius / g.radius)
-            column = [point.xi, g.element_lengths[point.element], self._radial(point),
-                      float(g.chord(point.radius / g.radius))] + list(values)
+            key, column = self._point_constants(point)
             groups.setdefault(key, []).append((k, column))
         built = []
         for key, members in groups.items():
@@ -371,15 +366,28 @@ class ConditionModel:
         cache[dynamic] = built
         return built
 
+    def _point_constants(self, point: _QuadraturePoint) -> tuple[tuple, list]:
+        """(section key, the constants column of :meth:`_point_function`) of a point."""
+        g = self.geometry
+        key, values = self.airfoil.station_parameters(point.radius / g.radius)
+        return key, [point.xi, g.element_lengths[point.element], self._radial(point),
+                     float(g.chord(point.radius / g.radius))] + list(values)
+
+    def _operating_column(self):
+        """[Omega R, lambda_f, rho, speed of sound]: the operating input of the point
+        Function (CasADi if Omega or V is)."""
+        op, g = self.operating, self.geometry
+        return ca.vertcat(op.omega * g.radius, op.airspeed / (op.omega * g.radius),
+                          op.density, op.sound_speed)
+
     def _point_loads(self, parts, props, a, frame_rate=None, xdot_parts=None,
                      extra_inflow=None) -> list:
         """[f_a, m_a, wind, lambda, alpha] of every quadrature point (columns in point
         order; :meth:`_point_function`, mapped per section key)."""
-        op, g = self.operating, self.geometry
+        op = self.operating
         omega_a = ca.vertcat(0, 0, op.omega) if frame_rate is None else \
             ca.vertcat(*[frame_rate[k] for k in range(3)])
-        operating = ca.vertcat(op.omega * g.radius, op.airspeed / (op.omega * g.radius),
-                               op.density, op.sound_speed)
+        operating = self._operating_column()
         c_ab = ca.horzcat(*[ca.reshape(o, 9, 1) for o in props.orientations])
         pieces, order = [], []
         for indices, fn, constants in self._point_groups(xdot_parts is not None):
@@ -399,14 +407,6 @@ class ConditionModel:
         inverse = np.argsort(order)
         return [ca.horzcat(*[p[j] for p in pieces])[:, inverse.tolist()]
                 for j in range(len(pieces[0]))]
-
-    def _blade_inflow(self, lambda_disk, r_bar: float):
-        """Induced inflow at the blade section from the disk (Peters–He) inflow at r/R:
-        lambda_disk / F with Prandtl's tip-loss factor (``tip_loss`` 'prandtl',
-        rotornlp.aero.tip_loss), lambda_disk with 'none'."""
-        op, g = self.operating, self.geometry
-        lambda_f = op.airspeed / (op.omega * g.radius)
-        return blade_inflow(lambda_disk, r_bar, lambda_f, g.blades, self.tip_loss)
 
     def _radial(self, point: _QuadraturePoint) -> float:
         """r/R of a quadrature point (projected on the disk plane)."""
@@ -617,26 +617,24 @@ class ConditionModel:
         perf["eta"] = perf["thrust"] * self.operating.airspeed / perf["power"]
         return perf
 
-    def _angle_at_point(self, parts, props, a, point: _QuadraturePoint):
-        """Section angle of attack (rad) at a point, steady state: the relative wind of
-        :meth:`aerodynamic_loads` (blade-local inflow, tip loss included)."""
-        g = self.geometry
-        v_b, _, c_aB = self._point_kinematics(parts, props, point)
-        r_bar = self._radial(point)
-        lam = self._blade_inflow(self.inflow.induced_inflow(a, r_bar), r_bar)
-        wind = v_b + lam * self.operating.omega * g.radius * (c_aB.T @ ca.DM([0, 0, 1]))
-        return angle_of_attack(wind[1], wind[2])
-
     def angle_of_attack_at(self, z, structure: BladeStructure, r_R: float):
-        """Section angle of attack (rad) at r/R, from the deformed-frame relative wind."""
+        """Section angle of attack (rad) at r/R, steady state: the relative wind of
+        :meth:`aerodynamic_loads` there (blade-local inflow, tip loss included), from the
+        same point Function."""
         g = self.geometry
         radius = r_R * g.radius / np.cos(g.precone)
         i = int(np.clip(np.searchsorted(g.element_edges, radius) - 1, 0, g.n_elements - 1))
-        xi = (radius - g.element_edges[i]) / g.element_lengths[i]
-        point = _QuadraturePoint(i, xi, 0.0, radius)
+        point = _QuadraturePoint(i, (radius - g.element_edges[i]) / g.element_lengths[i],
+                                 0.0, radius)
+        key, constants = self._point_constants(point)
+        fn = self._point_function(key, len(constants) - 4, False)
         parts = self.beam.unpack(z[self.layout.beam])
         props = self.beam_properties(structure, z[self.layout.collective])
-        return self._angle_at_point(parts, props, z[self.layout.inflow], point)
+        th, u = parts["theta"], parts["u"]
+        return fn(th[:, i], th[:, i + 1], u[:, i], u[:, i + 1], parts["V"][:, i],
+                  parts["Omega"][:, i], ca.reshape(props.orientations[i], 9, 1),
+                  z[self.layout.inflow], ca.vertcat(0, 0, self.operating.omega),
+                  self._operating_column(), 0.0, ca.DM(constants))[4]
 
     def angles_of_attack(self, z, structure: BladeStructure):
         """Section angles of attack (rad) at every aerodynamic quadrature point (the stations
